@@ -1,0 +1,217 @@
+//! Shared helpers of ergo's integration tests: the reference subject, the
+//! oracle data loaders and tolerance checks.
+
+pub mod subject {
+    //! The reference subject of every oracle file: the polishing study's
+    //! mean subject (kim2021 §4), a 75 kg, 1.80 m male.
+
+    use ergo_core::Error;
+    use ergo_core::anthropometry::{Anthropometry, Sex};
+    use ergo_core::model::{BodyModel, Side};
+    use ergo_core::presets::{sagittal, whole_body};
+
+    /// Body mass (kg).
+    pub const MASS: f64 = 75.0;
+    /// Stature (m).
+    pub const STATURE: f64 = 1.80;
+
+    /// The subject's anthropometry in scalar `T`.
+    pub fn anthropometry<T: ergo_core::Real>() -> Result<Anthropometry<T>, Error> {
+        Anthropometry::de_leva(Sex::Male, ergo_core::real(MASS), ergo_core::real(STATURE))
+    }
+
+    /// The sagittal preset, right hand.
+    pub fn sagittal<T: ergo_core::Real>() -> Result<BodyModel<T, { sagittal::JOINTS }>, Error> {
+        sagittal::model(&anthropometry()?, Side::Right)
+    }
+
+    /// The whole-body preset.
+    pub fn whole_body<T: ergo_core::Real>() -> Result<BodyModel<T, { whole_body::JOINTS }>, Error> {
+        whole_body::model(&anthropometry()?)
+    }
+}
+
+pub mod oracle {
+    //! Loaders for the oracle files in `tests/data/` and tolerance checks.
+
+    use std::path::PathBuf;
+
+    use ergo_core::Real;
+    use ergo_core::kinematics::Posture;
+    use nalgebra::{Quaternion, SVector, UnitQuaternion, Vector3};
+    use serde::Deserialize;
+
+    /// Path of a file under `tests/data/`.
+    pub fn data_path(rel: &str) -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("data")
+            .join(rel)
+    }
+
+    /// Reads and parses a JSON oracle file under `tests/data/`.
+    pub fn load<T: serde::de::DeserializeOwned>(rel: &str) -> T {
+        let path = data_path(rel);
+        let text = std::fs::read_to_string(&path)
+            .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+        serde_json::from_str(&text)
+            .unwrap_or_else(|e| panic!("cannot parse {}: {e}", path.display()))
+    }
+
+    /// `tests/data/pinocchio/<preset>.json`, written by `tests/refgen/pinocchio_ref.py`.
+    #[derive(Debug, Deserialize)]
+    pub struct PinocchioFile {
+        /// Pinocchio version that produced the file.
+        pub pinocchio: String,
+        /// Gravity magnitude used.
+        pub gravity: f64,
+        /// One entry per random posture.
+        pub postures: Vec<PinocchioPosture>,
+    }
+
+    /// A hand wrench in world axes at a grip point.
+    #[derive(Debug, Clone, Deserialize)]
+    pub struct HandWrench {
+        /// "left" or "right".
+        pub side: String,
+        /// Force (N).
+        pub force: [f64; 3],
+        /// Moment (N·m).
+        pub moment: [f64; 3],
+    }
+
+    /// A tool held in one hand and shared between the hands by η.
+    #[derive(Debug, Clone, Deserialize)]
+    pub struct ToolSpec {
+        /// The hand whose frame holds the tool's CoM.
+        pub hand: String,
+        /// Mass (kg).
+        pub mass: f64,
+        /// CoM in the hand frame.
+        pub com: [f64; 3],
+        /// η for left and right.
+        pub eta: [f64; 2],
+    }
+
+    /// The hand loads of one overloading case.
+    #[derive(Debug, Clone, Deserialize)]
+    pub struct LoadSpec {
+        /// A tool, if any.
+        pub tool: Option<ToolSpec>,
+        /// Interaction wrenches.
+        #[serde(default)]
+        pub wrenches: Vec<HandWrench>,
+    }
+
+    /// Joint torques of the foot-rooted chain.
+    #[derive(Debug, Clone, Deserialize)]
+    pub struct SingleSupport {
+        /// Γ_wo.
+        pub without: Vec<f64>,
+        /// Γ_wt.
+        pub with: Vec<f64>,
+        /// ΔΓ = Γ_wt − Γ_wo.
+        pub delta: Vec<f64>,
+    }
+
+    /// One overloading case: loads and the single-support references per foot.
+    #[derive(Debug, Clone, Deserialize)]
+    pub struct OverloadingCase {
+        /// The hand loads.
+        pub load: LoadSpec,
+        /// By stance foot ("left"/"right").
+        pub single_support: std::collections::BTreeMap<String, SingleSupport>,
+    }
+
+    /// The reference quantities of one posture.
+    #[derive(Debug, Deserialize)]
+    pub struct PinocchioPosture {
+        /// x0.
+        pub position: [f64; 3],
+        /// θ0 as (x, y, z, w).
+        pub quaternion: [f64; 4],
+        /// Joint angles.
+        pub q: Vec<f64>,
+        /// World joint centres.
+        pub joint_origins: Vec<[f64; 3]>,
+        /// World link rotations, row-major.
+        pub joint_rotations: Vec<[f64; 9]>,
+        /// Contact frames by name (hand_right, heel_left, …).
+        pub frames: std::collections::BTreeMap<String, [f64; 3]>,
+        /// Their Jacobians, 6 × (6 + N).
+        pub jacobians: std::collections::BTreeMap<String, Vec<Vec<f64>>>,
+        /// Whole-body CoM.
+        pub com: [f64; 3],
+        /// CoM Jacobian, 3 × (6 + N).
+        pub com_jacobian: Vec<Vec<f64>>,
+        /// G(q), 6 + N.
+        pub gravity: Vec<f64>,
+        /// The hand wrench of `static_torques`.
+        pub hand_wrench: HandWrench,
+        /// G − J_handᵀ w, 6 + N.
+        pub static_torques: Vec<f64>,
+        /// Overloading cases.
+        pub overloading: Vec<OverloadingCase>,
+    }
+
+    impl PinocchioPosture {
+        /// The posture in scalar `T`.
+        pub fn posture<T: Real, const N: usize>(&self) -> Posture<T, N> {
+            assert_eq!(
+                self.q.len(),
+                N,
+                "posture has {} joints, model {N}",
+                self.q.len()
+            );
+            let [x, y, z, w] = self.quaternion.map(ergo_core::real::<T>);
+            Posture {
+                position: vec3(&self.position),
+                orientation: UnitQuaternion::new_unchecked(Quaternion::new(w, x, y, z)),
+                q: SVector::from_iterator(self.q.iter().map(|&v| ergo_core::real(v))),
+            }
+        }
+    }
+
+    /// A `Vector3<T>` from three `f64`.
+    pub fn vec3<T: Real>(v: &[f64; 3]) -> Vector3<T> {
+        Vector3::new(
+            ergo_core::real(v[0]),
+            ergo_core::real(v[1]),
+            ergo_core::real(v[2]),
+        )
+    }
+
+    /// Converts a scalar to `f64` for comparisons.
+    pub fn f64_of<T: Real>(x: T) -> f64 {
+        nalgebra::try_convert::<T, f64>(x).unwrap_or(f64::NAN)
+    }
+
+    /// Compares `got` with `want` norm-wise: `max |got − want| ≤ tol · max(1, max |want|)`.
+    ///
+    /// Panics with the quantity's name and the worst entry.
+    pub fn assert_close(what: &str, got: &[f64], want: &[f64], tol: f64) {
+        assert_eq!(
+            got.len(),
+            want.len(),
+            "{what}: length {} vs {}",
+            got.len(),
+            want.len()
+        );
+        let scale = want.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+        let (worst, i) = got
+            .iter()
+            .zip(want)
+            .enumerate()
+            .map(|(i, (g, w))| ((g - w).abs(), i))
+            .fold(
+                (0.0, 0),
+                |a, b| if b.0 > a.0 || b.0.is_nan() { b } else { a },
+            );
+        assert!(
+            worst <= tol * scale,
+            "{what}: entry {i} is {} vs {} (error {worst:.3e}, allowed {:.3e})",
+            got[i],
+            want[i],
+            tol * scale
+        );
+    }
+}
