@@ -111,6 +111,16 @@ impl<T: Real> core::ops::Add for Wrench<T> {
     }
 }
 
+impl<T: Real> core::ops::Neg for Wrench<T> {
+    type Output = Self;
+    fn neg(self) -> Self {
+        Self {
+            force: -self.force,
+            moment: -self.moment,
+        }
+    }
+}
+
 impl<T: Real> core::ops::Mul<T> for Wrench<T> {
     type Output = Self;
     fn mul(self, k: T) -> Self {

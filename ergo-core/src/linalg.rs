@@ -1,0 +1,222 @@
+//! Small bounded dense linear algebra: streaming least squares by Givens
+//! rotations, singular values by one-sided Jacobi, and Cholesky.
+//!
+//! Written over fixed-size nalgebra storage so that every loop has a fixed
+//! trip count or an explicit cap, and no routine can hang on NaN input
+//! (nalgebra's uncapped decompositions can; see `shared/reference/toolchain.md`).
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::Real;
+use crate::error::Error;
+
+/// Rank tolerance and iteration cap of [`LeastSquares::solve`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RankSettings<T> {
+    /// A singular value below `rank_tolerance · σ_max` counts as zero.
+    pub rank_tolerance: T,
+    /// Cap on the sweeps of the Jacobi SVD.
+    pub max_sweeps: usize,
+}
+
+impl<T: Real> Default for RankSettings<T> {
+    /// `rank_tolerance = √ε` of the scalar (1.5e-8 in f64, 3.5e-4 in f32),
+    /// 60 sweeps.
+    fn default() -> Self {
+        Self {
+            rank_tolerance: T::default_epsilon().sqrt(),
+            max_sweeps: 60,
+        }
+    }
+}
+
+/// The solution of a least-squares problem with its diagnostics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeastSquaresSolution<T, const P: usize> {
+    /// The minimiser `x = W⁺ Ω`.
+    pub x: SVector<T, P>,
+    /// Numerical rank of `W` (equal to `P`, or `solve` fails).
+    pub rank: usize,
+    /// Condition number `σ_max / σ_min` of `W`.
+    pub condition: T,
+    /// Residual norm `‖W x − Ω‖`.
+    pub residual: T,
+    /// Number of rows added.
+    pub rows: usize,
+}
+
+/// `min ‖W x − Ω‖` over rows added one at a time, in O(P²) memory.
+///
+/// Each row is rotated into an upper-triangular `R` with Givens rotations, so
+/// that `Wᵀ W = Rᵀ R` without forming the normal equations (whose condition
+/// number is the square of `W`'s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeastSquares<T, const P: usize> {
+    r: SMatrix<T, P, P>,
+    qtb: SVector<T, P>,
+    residual_sq: T,
+    rows: usize,
+}
+
+impl<T: Real, const P: usize> Default for LeastSquares<T, P> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real, const P: usize> LeastSquares<T, P> {
+    /// No rows yet.
+    pub fn new() -> Self {
+        Self {
+            r: SMatrix::zeros(),
+            qtb: SVector::zeros(),
+            residual_sq: T::zero(),
+            rows: 0,
+        }
+    }
+
+    /// Number of rows added.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Adds the row `w · x = b` (the caller checks finiteness).
+    pub fn add_row(&mut self, w: &SVector<T, P>, b: T) {
+        let mut a = *w;
+        let mut b = b;
+        for k in 0..P {
+            if a[k] == T::zero() {
+                continue;
+            }
+            let rkk = self.r[(k, k)];
+            let rho = rkk.hypot(a[k]);
+            let (c, s) = (rkk / rho, a[k] / rho);
+            for j in k..P {
+                let (rkj, aj) = (self.r[(k, j)], a[j]);
+                self.r[(k, j)] = c * rkj + s * aj;
+                a[j] = c * aj - s * rkj;
+            }
+            let qk = self.qtb[k];
+            self.qtb[k] = c * qk + s * b;
+            b = c * b - s * qk;
+        }
+        self.residual_sq += b * b;
+        self.rows += 1;
+    }
+
+    /// The least-squares solution, or [`Error::RankDeficient`] when the rows
+    /// do not determine every unknown.
+    pub fn solve(&self, settings: &RankSettings<T>) -> Result<LeastSquaresSolution<T, P>, Error> {
+        let sigma = singular_values(&self.r, settings.max_sweeps)?;
+        let max = sigma.max();
+        let min = sigma.min();
+        let rank = sigma
+            .iter()
+            .filter(|&&s| s > settings.rank_tolerance * max)
+            .count();
+        if rank < P || !(max > T::zero()) {
+            return Err(Error::RankDeficient { rank, needed: P });
+        }
+        let mut x = self.qtb;
+        for k in (0..P).rev() {
+            let mut acc = x[k];
+            for j in k + 1..P {
+                acc -= self.r[(k, j)] * x[j];
+            }
+            x[k] = acc / self.r[(k, k)];
+        }
+        Ok(LeastSquaresSolution {
+            x,
+            rank,
+            condition: max / min,
+            residual: self.residual_sq.sqrt(),
+            rows: self.rows,
+        })
+    }
+}
+
+/// Singular values of a square matrix by one-sided (Hestenes) Jacobi: plane
+/// rotations orthogonalise the columns until every pair is orthogonal to
+/// within ε; the singular values are then the column norms. Unordered.
+///
+/// Fails with [`Error::NotConverged`] after `max_sweeps` sweeps, and on
+/// non-finite input.
+pub fn singular_values<T: Real, const P: usize>(
+    a: &SMatrix<T, P, P>,
+    max_sweeps: usize,
+) -> Result<SVector<T, P>, Error> {
+    if !a.iter().all(|x| x.is_finite()) {
+        return Err(Error::NotConverged);
+    }
+    let mut a = *a;
+    let eps = T::default_epsilon();
+    for _ in 0..max_sweeps {
+        let mut rotated = false;
+        for i in 0..P {
+            for j in i + 1..P {
+                let (ci, cj) = (a.column(i), a.column(j));
+                let alpha = ci.norm_squared();
+                let beta = cj.norm_squared();
+                let gamma = ci.dot(&cj);
+                if gamma.abs() <= eps * (alpha * beta).sqrt() || gamma == T::zero() {
+                    continue;
+                }
+                rotated = true;
+                let zeta = (beta - alpha) / (gamma + gamma);
+                let t = zeta.signum() / (zeta.abs() + (T::one() + zeta * zeta).sqrt());
+                let c = T::one() / (T::one() + t * t).sqrt();
+                let s = c * t;
+                for k in 0..P {
+                    let (x, y) = (a[(k, i)], a[(k, j)]);
+                    a[(k, i)] = c * x - s * y;
+                    a[(k, j)] = s * x + c * y;
+                }
+            }
+        }
+        if !rotated {
+            return Ok(SVector::from_fn(|k, _| a.column(k).norm()));
+        }
+    }
+    Err(Error::NotConverged)
+}
+
+/// The lower Cholesky factor `L` of a symmetric positive-definite `A = L Lᵀ`,
+/// or `None` if a pivot is not positive (or not finite).
+pub fn cholesky<T: Real, const P: usize>(a: &SMatrix<T, P, P>) -> Option<SMatrix<T, P, P>> {
+    let mut l = SMatrix::<T, P, P>::zeros();
+    for j in 0..P {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= l[(j, k)] * l[(j, k)];
+        }
+        if !(d > T::zero()) || !d.is_finite() {
+            return None;
+        }
+        let d = d.sqrt();
+        l[(j, j)] = d;
+        for i in j + 1..P {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= l[(i, k)] * l[(j, k)];
+            }
+            l[(i, j)] = s / d;
+        }
+    }
+    Some(l)
+}
+
+/// Solves `L y = b` for lower-triangular `L` with a non-zero diagonal.
+pub fn forward_substitute<T: Real, const P: usize>(
+    l: &SMatrix<T, P, P>,
+    b: &SVector<T, P>,
+) -> SVector<T, P> {
+    let mut y = *b;
+    for i in 0..P {
+        let mut s = y[i];
+        for k in 0..i {
+            s -= l[(i, k)] * y[k];
+        }
+        y[i] = s / l[(i, i)];
+    }
+    y
+}
