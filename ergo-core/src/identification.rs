@@ -44,13 +44,32 @@ pub struct Selection<const P: usize> {
 
 impl<const P: usize> Selection<P> {
     /// The components on the axes marked in `axes` (x, y, z) of every link
-    /// whose prior φ is not zero. Fails with [`Error::ParameterCount`] unless
-    /// that makes exactly `P` components.
+    /// whose prior φ is not zero, except those W cannot tell apart: when a
+    /// single revolute joint about coordinate axis `a` joins two such links,
+    /// `R_child e_a = R_parent e_a` in every posture, so only the sum of their
+    /// `a` components is identifiable; the parent's is identified and the
+    /// child's keeps its prior value (the CoM is the same for every posture).
+    ///
+    /// Fails with [`Error::ParameterCount`] unless that makes exactly `P`
+    /// components.
     pub fn structural<T: Real, const N: usize>(
         model: &BodyModel<T, N>,
         axes: [bool; 3],
     ) -> Result<Self, Error> {
         let prior = Sesc::from_model(model);
+        let nonzero = |link| {
+            prior
+                .vector(link)
+                .is_some_and(|v: &Vector3<T>| v.iter().any(|x| *x != T::zero()))
+        };
+        // The coordinate axis of joint `i`, if its parent's φ is not zero.
+        let shared_axis = |i: usize| {
+            let joint = &model.joints()[i];
+            let on_axis = |a: usize| (0..3).all(|b| b == a || joint.axis[b] == T::zero());
+            (0..3)
+                .find(|&a| on_axis(a))
+                .filter(|_| nonzero(joint.parent))
+        };
         let links = core::iter::once(LinkId::Base).chain((0..N).map(LinkId::Joint));
         let mut components = [Component {
             link: LinkId::Base,
@@ -58,10 +77,12 @@ impl<const P: usize> Selection<P> {
         }; P];
         let mut count = 0;
         for link in links {
-            let nonzero = prior
-                .vector(link)
-                .is_some_and(|v| v.iter().any(|x| *x != T::zero()));
-            for axis in (0..3).filter(|&a| axes[a] && nonzero) {
+            let merged = match link {
+                LinkId::Joint(i) => shared_axis(i),
+                LinkId::Base => None,
+            };
+            let keep = |a: &usize| axes[*a] && nonzero(link) && merged != Some(*a);
+            for axis in (0..3).filter(keep) {
                 if let Some(slot) = components.get_mut(count) {
                     *slot = Component { link, axis };
                 }

@@ -137,7 +137,8 @@ impl<T: Real, const P: usize> LeastSquares<T, P> {
 
 /// Singular values of a square matrix by one-sided (Hestenes) Jacobi: plane
 /// rotations orthogonalise the columns until every pair is orthogonal to
-/// within ε; the singular values are then the column norms. Unordered.
+/// within ε (columns below ε‖A‖_F count as zero); the singular values are
+/// then the column norms. Unordered.
 ///
 /// Fails with [`Error::NotConverged`] after `max_sweeps` sweeps, and on
 /// non-finite input.
@@ -150,6 +151,8 @@ pub fn singular_values<T: Real, const P: usize>(
     }
     let mut a = *a;
     let eps = T::default_epsilon();
+    // Columns below ε‖A‖ are numerically zero: rotating them only stirs rounding noise.
+    let negligible = a.norm_squared() * eps * eps;
     for _ in 0..max_sweeps {
         let mut rotated = false;
         for i in 0..P {
@@ -158,7 +161,10 @@ pub fn singular_values<T: Real, const P: usize>(
                 let alpha = ci.norm_squared();
                 let beta = cj.norm_squared();
                 let gamma = ci.dot(&cj);
-                if gamma.abs() <= eps * (alpha * beta).sqrt() || gamma == T::zero() {
+                if gamma.abs() <= eps * (alpha * beta).sqrt()
+                    || alpha <= negligible
+                    || beta <= negligible
+                {
                     continue;
                 }
                 rotated = true;
