@@ -141,10 +141,10 @@ impl<T: Real, const N: usize> BodyModel<T, N> {
         non_negative(parts.base.mass, Input::BaseMass)?;
         finite_all(&parts.base.com, Input::BaseCom)?;
         for (i, (joint, link)) in parts.joints.iter_mut().zip(&parts.links).enumerate() {
-            if let LinkId::Joint(p) = joint.parent {
-                if p >= i {
-                    return Err(Error::OutOfRange(Input::JointParent(i)));
-                }
+            if let LinkId::Joint(p) = joint.parent
+                && p >= i
+            {
+                return Err(Error::OutOfRange(Input::JointParent(i)));
             }
             finite_all(&joint.origin, Input::JointOrigin(i))?;
             finite_all(&joint.axis, Input::JointAxis(i))?;

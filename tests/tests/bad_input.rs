@@ -1,0 +1,340 @@
+//! Bad input gives an error that names the field, and arbitrary floats never panic.
+
+use ergo_core::anthropometry::{Anthropometry, Sex};
+use ergo_core::cop::{GroundReaction, Stance, cop};
+use ergo_core::environment::Environment;
+use ergo_core::identification::{Selection, SescIdentification};
+use ergo_core::kalman::{ComFilter, KalmanSettings};
+use ergo_core::kinematics::{Kinematics, Posture, Wrench};
+use ergo_core::linalg::RankSettings;
+use ergo_core::load::{HandLoads, Tool};
+use ergo_core::model::{BodyModel, LinkId, Side};
+use ergo_core::overloading::{joint_torques, overloading_torques};
+use ergo_core::polygon::SupportPolygon;
+use ergo_core::presets::{sagittal, whole_body};
+use ergo_core::sesc::Sesc;
+use ergo_core::{Error, Input};
+use ergo_tests::subject;
+use nalgebra::{Quaternion, SVector, UnitQuaternion, Vector2, Vector3};
+use proptest::prelude::*;
+
+#[test]
+fn postures_name_the_bad_coordinate() {
+    let model = subject::sagittal::<f64>().expect("model");
+    let mut p = Posture::<f64, 5>::zero();
+    p.q[3] = f64::NAN;
+    let e = Kinematics::compute(&model, &p).err();
+    assert_eq!(e, Some(Error::NotFinite(Input::JointAngle(3))));
+    assert_eq!(
+        e.map(|e| e.to_string()).as_deref(),
+        Some("joint angle q[3] is not finite")
+    );
+    let mut p = Posture::<f64, 5>::zero();
+    p.position.y = f64::INFINITY;
+    assert_eq!(
+        Kinematics::compute(&model, &p).err(),
+        Some(Error::NotFinite(Input::BasePosition))
+    );
+    let mut p = Posture::<f64, 5>::zero();
+    p.orientation = UnitQuaternion::new_unchecked(Quaternion::new(0.0, 0.0, 0.0, 0.0));
+    assert_eq!(
+        Kinematics::compute(&model, &p).err(),
+        Some(Error::OutOfRange(Input::BaseOrientation))
+    );
+}
+
+#[test]
+fn anthropometry_and_models_name_the_bad_parameter() {
+    assert_eq!(
+        Anthropometry::<f64>::de_leva(Sex::Male, 0.0, 1.8).err(),
+        Some(Error::NotPositive(Input::BodyMass))
+    );
+    assert_eq!(
+        Anthropometry::<f64>::de_leva(Sex::Female, -60.0, 1.7).err(),
+        Some(Error::NotPositive(Input::BodyMass))
+    );
+    assert_eq!(
+        Anthropometry::<f64>::de_leva(Sex::Male, 75.0, f64::NAN).err(),
+        Some(Error::NotFinite(Input::Stature))
+    );
+    let mut a = subject::anthropometry::<f64>().expect("anthropometry");
+    a.thigh.mass = -1.0;
+    assert_eq!(
+        whole_body::model(&a).err(),
+        Some(Error::NotPositive(Input::Segment("thigh")))
+    );
+    let mut a = subject::anthropometry::<f64>().expect("anthropometry");
+    a.forearm.com = 1.5;
+    assert_eq!(
+        sagittal::model(&a, Side::Left).err(),
+        Some(Error::OutOfRange(Input::Segment("forearm")))
+    );
+    let mut a = subject::anthropometry::<f64>().expect("anthropometry");
+    a.foot_half_width = 0.0;
+    assert_eq!(
+        whole_body::model(&a).err(),
+        Some(Error::NotPositive(Input::Geometry("foot half width")))
+    );
+    let model = subject::whole_body::<f64>().expect("model");
+    let mut parts = model.parts();
+    parts.links[4].mass = -0.5;
+    assert_eq!(
+        BodyModel::new(parts).err(),
+        Some(Error::Negative(Input::LinkMass(4)))
+    );
+    let mut parts = model.parts();
+    parts.joints[7].axis = Vector3::zeros();
+    assert_eq!(
+        BodyModel::new(parts).err(),
+        Some(Error::OutOfRange(Input::JointAxis(7)))
+    );
+    let mut parts = model.parts();
+    parts.joints[3].parent = LinkId::Joint(5);
+    assert_eq!(
+        BodyModel::new(parts).err(),
+        Some(Error::OutOfRange(Input::JointParent(3)))
+    );
+    let mut parts = model.parts();
+    parts.base.mass = 0.0;
+    parts.links.iter_mut().for_each(|l| l.mass = 0.0);
+    assert_eq!(
+        BodyModel::new(parts).err(),
+        Some(Error::NotPositive(Input::BodyMass))
+    );
+}
+
+#[test]
+fn loads_name_the_bad_field() {
+    let model = subject::sagittal::<f64>().expect("model");
+    let env = Environment::default();
+    let kin = Kinematics::compute(&model, &Posture::zero()).expect("posture");
+    assert_eq!(
+        Tool::new(-3.4, Vector3::zeros()).err(),
+        Some(Error::Negative(Input::ToolMass))
+    );
+    assert_eq!(
+        Tool::new(3.4, Vector3::new(0.0, f64::NAN, 0.0)).err(),
+        Some(Error::NotFinite(Input::ToolCom))
+    );
+    let tool = Tool::new(3.4, Vector3::zeros()).expect("tool");
+    // The sagittal model has only the right hand and the right foot.
+    assert_eq!(
+        HandLoads::tool(&kin, Side::Left, &tool, &env).err(),
+        Some(Error::MissingHand(Side::Left))
+    );
+    assert_eq!(
+        HandLoads::shared_tool(&kin, Side::Right, &tool, [0.3, 0.3], &env).err(),
+        Some(Error::OutOfRange(Input::HandGains))
+    );
+    let bad = Wrench {
+        force: Vector3::new(f64::INFINITY, 0.0, 0.0),
+        moment: Vector3::zeros(),
+    };
+    assert_eq!(
+        HandLoads::none().with_wrench(&kin, Side::Right, bad).err(),
+        Some(Error::NotFinite(Input::HandForce))
+    );
+    let sesc = Sesc::from_model(&model);
+    let loads = HandLoads::tool(&kin, Side::Right, &tool, &env).expect("loads");
+    let zero = Vector3::zeros();
+    assert_eq!(
+        overloading_torques(&kin, &sesc, &loads, Stance::Single(Side::Left), &zero, &env).err(),
+        Some(Error::MissingFoot(Side::Left))
+    );
+    assert_eq!(
+        overloading_torques(&kin, &sesc, &loads, Stance::Double, &zero, &env).err(),
+        Some(Error::MissingFoot(Side::Left))
+    );
+    let falling = Vector3::new(0.0, 0.0, -9.81);
+    assert_eq!(
+        overloading_torques(
+            &kin,
+            &sesc,
+            &loads,
+            Stance::Single(Side::Right),
+            &falling,
+            &env
+        )
+        .err(),
+        Some(Error::NoSupport)
+    );
+    let lift = Wrench::force(Vector3::new(0.0, 0.0, 2000.0));
+    let pulled = HandLoads::none()
+        .with_wrench(&kin, Side::Right, lift)
+        .expect("wrench");
+    assert_eq!(
+        overloading_torques(
+            &kin,
+            &sesc,
+            &pulled,
+            Stance::Single(Side::Right),
+            &zero,
+            &env
+        )
+        .err(),
+        Some(Error::NoSupport)
+    );
+    assert_eq!(
+        Environment::new(0.0, 0.0).err(),
+        Some(Error::NotPositive(Input::Gravity))
+    );
+    assert_eq!(
+        cop(&Vector3::new(0.0, f64::NAN, 1.0), &zero, &env).err(),
+        Some(Error::NotFinite(Input::Com))
+    );
+    let mut nan_sesc = sesc;
+    nan_sesc.links[2].x = f64::NAN;
+    assert_eq!(
+        overloading_torques(
+            &kin,
+            &nan_sesc,
+            &loads,
+            Stance::Single(Side::Right),
+            &zero,
+            &env
+        )
+        .err(),
+        Some(Error::NotFinite(Input::SescParameters))
+    );
+}
+
+fn any_posture<const N: usize>() -> impl Strategy<Value = Posture<f64, N>> {
+    (
+        prop::array::uniform3(any::<f64>()),
+        prop::array::uniform4(any::<f64>()),
+        prop::collection::vec(any::<f64>(), N),
+    )
+        .prop_map(|(p, q, a)| Posture {
+            position: Vector3::from(p),
+            orientation: UnitQuaternion::new_unchecked(Quaternion::new(q[0], q[1], q[2], q[3])),
+            q: SVector::from_iterator(a),
+        })
+}
+
+/// Either a plausible or an arbitrary float, so that both the error paths
+/// and the computing paths see wild values.
+fn float() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        any::<f64>(),
+        -10.0..10.0f64,
+        Just(0.0),
+        Just(f64::NAN),
+        Just(f64::INFINITY)
+    ]
+}
+
+fn vec3() -> impl Strategy<Value = Vector3<f64>> {
+    prop::array::uniform3(float()).prop_map(Vector3::from)
+}
+
+fn exercise<const N: usize>(
+    model: &BodyModel<f64, N>,
+    p: &Posture<f64, N>,
+    f: &[f64],
+    v: &[Vector3<f64>],
+) {
+    let env = Environment::new(f[0], f[1]).unwrap_or_default();
+    let Ok(kin) = Kinematics::compute(model, p) else {
+        return;
+    };
+    for s in Side::BOTH {
+        let _ = kin.hand_jacobian(s);
+        let _ = kin.heel_toe(s);
+    }
+    let _ = kin.com_jacobian();
+    let _ = kin.jacobian(LinkId::Joint(f[2].abs() as usize), &v[0]);
+    let _ = kin.static_torques(
+        &env,
+        &[(
+            LinkId::Base,
+            v[1],
+            Wrench {
+                force: v[2],
+                moment: v[3],
+            },
+        )],
+    );
+    let sesc = Sesc::from_model(model);
+    let mut loads = HandLoads::none();
+    if let Ok(tool) = Tool::new(f[3], v[4]) {
+        let _ = sesc.with_tool(model, Side::Right, &tool);
+        if let Ok(l) = HandLoads::shared_tool(&kin, Side::Right, &tool, [f[4], f[5]], &env) {
+            loads = l;
+        }
+        if let Ok(l) = HandLoads::tool(&kin, Side::Right, &tool, &env) {
+            loads = l;
+        }
+    }
+    if let Ok(l) = loads.with_wrench(
+        &kin,
+        Side::Left,
+        Wrench {
+            force: v[5],
+            moment: v[6],
+        },
+    ) {
+        loads = l;
+    }
+    for stance in [
+        Stance::Single(Side::Left),
+        Stance::Single(Side::Right),
+        Stance::Double,
+    ] {
+        if let Ok(ov) = overloading_torques(&kin, &sesc, &loads, stance, &v[7], &env) {
+            let _ = joint_torques(&kin, &ov.with, &loads, &env);
+        }
+        let _ = GroundReaction::balancing(&kin, &v[8], &v[7], &loads, stance, &env);
+        if let Ok(poly) = SupportPolygon::<f64>::of_feet(&kin, stance) {
+            let _ = poly.signed_distance(&v[9].xy());
+            let _ = poly.half_planes();
+        }
+    }
+    let _ = cop(&v[8], &v[7], &env);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    #[test]
+    fn arbitrary_floats_never_panic_sagittal(p in any_posture::<5>(), f in prop::collection::vec(float(), 6), v in prop::collection::vec(vec3(), 10)) {
+        exercise(&subject::sagittal::<f64>().expect("model"), &p, &f, &v);
+    }
+
+    #[test]
+    fn arbitrary_floats_never_panic_whole_body(p in any_posture::<23>(), f in prop::collection::vec(float(), 6), v in prop::collection::vec(vec3(), 10)) {
+        exercise(&subject::whole_body::<f64>().expect("model"), &p, &f, &v);
+    }
+
+    #[test]
+    fn arbitrary_anthropometry_never_panics(mass in float(), stature in float(), over in prop::collection::vec(float(), 4)) {
+        if let Ok(mut a) = Anthropometry::<f64>::de_leva(Sex::Female, mass, stature) {
+            a.thigh.com = over[0];
+            a.head.length = over[1];
+            a.heel_to_ankle = over[2];
+            a.shoulder_half_spacing = over[3];
+            let _ = whole_body::model(&a);
+            let _ = sagittal::model(&a, Side::Left);
+        }
+    }
+
+    #[test]
+    fn arbitrary_calibration_and_filter_input_never_panics(p in any_posture::<5>(), cops in prop::collection::vec(prop::array::uniform2(float()), 1..30), rate in float(), samples in prop::collection::vec(vec3(), 1..20)) {
+        let model = subject::sagittal::<f64>().expect("model");
+        let sel = Selection::<12>::structural(&model, [true, false, true]).expect("selection");
+        let mut id = SescIdentification::new(sel, Sesc::from_model(&model)).expect("id");
+        if let Ok(kin) = Kinematics::compute(&model, &p) {
+            for c in &cops {
+                let _ = id.add_pose(&kin, &Vector2::from(*c));
+            }
+        }
+        let _ = id.solve(&RankSettings::default());
+        if let Ok(mut f) = ComFilter::new(KalmanSettings::new(rate)) {
+            for s in &samples {
+                let _ = f.step(s);
+                f.predict();
+            }
+        }
+        let pts: Vec<Vector2<f64>> = samples.iter().map(|s| s.xy()).collect();
+        let _ = SupportPolygon::<f64>::hull(&pts[..pts.len().min(8)]);
+    }
+}

@@ -1,0 +1,115 @@
+//! No observation kernel allocates: a counting global allocator, armed only
+//! around the kernel calls of this thread, must see no allocation.
+
+// A global allocator is an unsafe trait; ergo-core itself forbids unsafe code.
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use ergo_core::cop::{Stance, cop};
+use ergo_core::environment::Environment;
+use ergo_core::identification::{Selection, SescIdentification, select_poses};
+use ergo_core::kalman::{ComFilter, KalmanSettings};
+use ergo_core::kinematics::{Kinematics, Posture, Wrench};
+use ergo_core::linalg::RankSettings;
+use ergo_core::load::{HandLoads, Tool};
+use ergo_core::model::Side;
+use ergo_core::overloading::{joint_torques, overloading_torques};
+use ergo_core::polygon::SupportPolygon;
+use ergo_core::presets::whole_body;
+use ergo_core::sesc::Sesc;
+use ergo_tests::subject;
+use nalgebra::{SVector, Vector3};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if ARMED.with(Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
+        // SAFETY: forwarding the caller's layout to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `System.alloc` with this layout.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    ARMED.with(|a| a.set(true));
+    let r = f();
+    ARMED.with(|a| a.set(false));
+    (r, ALLOCATIONS.load(Ordering::SeqCst) - before)
+}
+
+#[test]
+fn observation_kernels_do_not_allocate() {
+    // The canary: the counter works.
+    let (_, n) = counted(|| std::hint::black_box(vec![1u8; 16]));
+    assert_eq!(n, 1);
+
+    let a = subject::anthropometry::<f64>().expect("anthropometry");
+    let (model, n) = counted(|| whole_body::model(&a).expect("model"));
+    assert_eq!(n, 0, "building a preset allocated");
+    let sag = subject::sagittal::<f32>().expect("model");
+    // The caller owns the storage of recorded calibration poses.
+    let mut rows = Vec::with_capacity(40);
+    let (_, n) = counted(|| {
+        let env = Environment::default();
+        let mut p = Posture::<f64, 23>::zero();
+        p.q = SVector::from_fn(|i, _| 0.05 * i as f64);
+        let kin = Kinematics::compute(&model, &p).expect("kin");
+        let _ = kin.hand_jacobian(Side::Right).expect("jacobian");
+        let _ = kin.com_jacobian();
+        let _ = kin.gravity(&env);
+        let sesc = Sesc::from_model(&model);
+        let tool = Tool::new(3.4, Vector3::new(0.0, 0.0, -0.05)).expect("tool");
+        let _ = sesc.with_tool(&model, Side::Right, &tool).expect("eq. 4");
+        let loads = HandLoads::tool(&kin, Side::Right, &tool, &env)
+            .and_then(|l| l.with_wrench(&kin, Side::Left, Wrench::force(Vector3::x())))
+            .expect("loads");
+        let zero = Vector3::zeros();
+        let ov = overloading_torques(&kin, &sesc, &loads, Stance::Double, &zero, &env).expect("ΔΓ");
+        let _ = joint_torques(&kin, &ov.with, &loads, &env).expect("Γ_wt");
+        let _ = cop(&kin.com(), &zero, &env).expect("cop");
+        let poly = SupportPolygon::<f64>::of_feet(&kin, Stance::Double).expect("polygon");
+        let _ = poly.signed_distance(&kin.com().xy());
+        let _ = poly.half_planes();
+        let mut f = ComFilter::new(KalmanSettings::new(120.0)).expect("filter");
+        for k in 0..10 {
+            let _ = f
+                .step(&Vector3::new(0.01 * k as f64, 0.0, 1.0))
+                .expect("step");
+        }
+        let sel = Selection::<32>::structural(&model, [true; 3]).expect("selection");
+        let mut id = SescIdentification::new(sel, sesc).expect("id");
+        for k in 0..40 {
+            p.q = SVector::from_fn(|i, _| ((i * 7 + k * 13) % 11) as f64 * 0.2 - 1.0);
+            let kin = Kinematics::compute(&model, &p).expect("kin");
+            rows.push(id.rows(&kin, &kin.com().xy()).expect("rows"));
+        }
+        let mut chosen = [0usize; 20];
+        select_poses(&rows, &mut chosen).expect("selection");
+        for r in &rows {
+            id.add_rows(r).expect("rows");
+        }
+        let _ = id.solve(&RankSettings::default());
+        // And the f32 path.
+        let kin = Kinematics::compute(&sag, &Posture::zero()).expect("kin");
+        let _ = kin.hand_jacobian(Side::Right).expect("jacobian");
+    });
+    assert_eq!(n, 0, "a kernel allocated");
+}
