@@ -29,12 +29,13 @@ const POSTURES: [(&str, f64, f64); 4] = [
 /// The polishing machine: 3.4 kg (kim2021 §4), held at its centre of mass.
 const TOOL_MASS: f64 = 3.4;
 
+/// ΔΓ with the pelvis at `hip_height` above level ground and joint angles `q`.
 fn overloading<const N: usize>(
     model: &BodyModel<f64, N>,
+    hip_height: f64,
     q: SVector<f64, N>,
     stance: Stance,
 ) -> Result<Overloading<f64, N>, Error> {
-    let hip_height = model.joints()[0].origin.z - model.foot(Side::Right)?.heel.z;
     let env = Environment::default();
     let posture = Posture::new(Vector3::new(0.0, 0.0, hip_height), q);
     let kin = Kinematics::compute(model, &posture)?;
@@ -84,7 +85,7 @@ fn main() -> Result<(), Error> {
         q[sagittal::SHOULDER] = shoulder.to_radians();
         q[sagittal::ELBOW] = elbow.to_radians();
         results.push(widen(
-            &overloading(&sag, q, Stance::Single(Side::Right))?.torques,
+            &overloading(&sag, a.hip_height(), q, Stance::Single(Side::Right))?.torques,
         ));
     }
     let rows = [
@@ -106,7 +107,7 @@ fn main() -> Result<(), Error> {
         let mut q = SVector::<f64, { whole_body::JOINTS }>::zeros();
         q[whole_body::RIGHT_ARM] = shoulder.to_radians();
         q[whole_body::RIGHT_ARM + 3] = elbow.to_radians();
-        results.push(widen(&overloading(&whole, q, Stance::Double)?.torques));
+        results.push(widen(&overloading(&whole, a.hip_height(), q, Stance::Double)?.torques));
     }
     let (r, l) = (whole_body::RIGHT_LEG, whole_body::LEFT_LEG);
     let rows = [

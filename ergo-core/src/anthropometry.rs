@@ -23,6 +23,18 @@
 //!   front of the heel, and the sole is 0.055 H wide (the foot width of
 //!   Winter's Fig. 4.1, quoted from memory: check before relying on it);
 //! - the foot's centre of mass lies at half the ankle height above the sole.
+//!
+//! ```
+//! use ergo_core::anthropometry::{Anthropometry, Sex};
+//!
+//! let mut a = Anthropometry::<f64>::de_leva(Sex::Male, 75.0, 1.80)?;
+//! assert!((a.total_mass() - 75.0).abs() < 1e-9);
+//! assert!((a.thigh.mass - 0.1416 * 75.0).abs() < 1e-12); // de Leva: 14.16 %
+//! assert!((a.upper_arm.length - 0.186 * 1.80).abs() < 1e-12); // Drillis–Contini
+//! a.thigh.mass = 11.0; // every segment can be overridden before building a preset
+//! a.validate()?;
+//! # Ok::<(), ergo_core::Error>(())
+//! ```
 
 use crate::Real;
 use crate::error::{Error, Input, finite, positive};

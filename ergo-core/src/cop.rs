@@ -12,6 +12,21 @@
 //! free moment about the vertical; with no hand load the CoP is eq. 1, and
 //! with a tool's weight it is eq. 1 applied to the tool-extended CoM of
 //! eq. 4.
+//!
+//! ```
+//! use ergo_core::cop::cop;
+//! use ergo_core::environment::Environment;
+//! use nalgebra::{Vector2, Vector3};
+//!
+//! let env = Environment::<f64>::default();
+//! // Static: the CoP is under the CoM.
+//! let com = Vector3::new(0.05, 0.01, 0.98);
+//! assert_eq!(cop(&com, &Vector3::zeros(), &env)?, Vector2::new(0.05, 0.01));
+//! // Accelerating forward moves the CoP back.
+//! let c = cop(&com, &Vector3::new(1.0, 0.0, 0.0), &env)?;
+//! assert!((c.x - (0.05 - 0.98 / 9.81)).abs() < 1e-12);
+//! # Ok::<(), ergo_core::Error>(())
+//! ```
 
 use nalgebra::{Vector2, Vector3};
 

@@ -17,6 +17,37 @@
 //! ([`LeastSquares`]), so memory is O(P²) whatever the number of poses.
 //! [`select_poses`] picks a well-conditioned subset from a larger recording
 //! (the paper chose p = 21 of 140).
+//!
+//! ```
+//! use ergo_core::identification::{Selection, SescIdentification};
+//! use ergo_core::kinematics::{Kinematics, Posture};
+//! use ergo_core::linalg::RankSettings;
+//! use ergo_core::model::Side;
+//! use ergo_core::presets::sagittal;
+//! use ergo_core::sesc::Sesc;
+//! use nalgebra::{SVector, UnitQuaternion, Vector3};
+//! # let a = ergo_core::anthropometry::Anthropometry::<f64>::de_leva(ergo_core::anthropometry::Sex::Male, 75.0, 1.8)?;
+//! let model = sagittal::model(&a, Side::Right)?;
+//! // The planar model moves in x–z: identify the x and z components (12 of them).
+//! let selection = Selection::<12>::structural(&model, [true, false, true])?;
+//! let mut id = SescIdentification::new(selection, Sesc::from_model(&model))?;
+//! for k in 0..21 {
+//!     let s = k as f64;
+//!     let q = SVector::from([0.3 * s.sin(), 0.6 * (1.3 * s).cos(), 0.2 * (0.7 * s).sin(), 1.5 * (0.4 * s).sin(), 1.2 * (0.9 * s).cos().abs()]);
+//!     let posture = Posture {
+//!         position: Vector3::new(0.0, 0.0, 0.95),
+//!         orientation: UnitQuaternion::from_euler_angles(0.0, 0.3 * (0.5 * s).sin(), 0.0),
+//!         q,
+//!     };
+//!     let kin = Kinematics::compute(&model, &posture)?;
+//!     let measured_cop = kin.com().xy(); // a force plate under a static pose
+//!     id.add_pose(&kin, &measured_cop)?;
+//! }
+//! let identified = id.solve(&RankSettings::default())?;
+//! assert_eq!(identified.rank, 12);
+//! assert!(identified.rms_residual < 1e-12);
+//! # Ok::<(), ergo_core::Error>(())
+//! ```
 
 use nalgebra::{SMatrix, SVector, Vector2, Vector3};
 

@@ -14,6 +14,20 @@
 //! the filter keeps one 3×3 covariance and a 3×3 state (one column per axis).
 //! The covariance update uses the Joseph form, which stays symmetric and
 //! positive semi-definite in `f32`.
+//!
+//! ```
+//! use ergo_core::kalman::{ComFilter, KalmanSettings};
+//! use nalgebra::Vector3;
+//!
+//! let mut filter = ComFilter::<f64>::new(KalmanSettings::new(100.0))?;
+//! let mut estimate = filter.step(&Vector3::new(0.0, 0.0, 1.0))?;
+//! for k in 1..=300 {
+//!     let t = k as f64 / 100.0;
+//!     estimate = filter.step(&Vector3::new(0.5 * 0.2 * t * t, 0.0, 1.0))?; // 0.2 m/s² along x
+//! }
+//! assert!((estimate.acceleration.x - 0.2).abs() < 0.01);
+//! # Ok::<(), ergo_core::Error>(())
+//! ```
 
 use nalgebra::{Matrix3, RowVector3, Vector3};
 

@@ -11,6 +11,24 @@
 //! base block and a 6×N joint block; their rows are `vx vy vz ωx ωy ωz` of
 //! the point, world-aligned. A generalised force is the dual: a base force
 //! and moment about `x0` (world axes), and a torque per joint.
+//!
+//! ```
+//! use ergo_core::anthropometry::{Anthropometry, Sex};
+//! use ergo_core::environment::Environment;
+//! use ergo_core::kinematics::{Kinematics, Posture};
+//! use ergo_core::model::Side;
+//! use ergo_core::presets::whole_body;
+//!
+//! let a = Anthropometry::<f32>::de_leva(Sex::Female, 62.0, 1.65)?;
+//! let model = whole_body::model(&a)?;
+//! let kin = Kinematics::compute(&model, &Posture::zero())?;
+//! let j = kin.hand_jacobian(Side::Left)?; // 6 × (6 + 23), world-aligned
+//! assert_eq!(j.joints.ncols(), 23);
+//! // In the symmetric neutral pose gravity does not bend the lumbar joint.
+//! let g = kin.gravity(&Environment::default());
+//! assert!(g.joints[whole_body::LUMBAR].abs() < 1e-4);
+//! # Ok::<(), ergo_core::Error>(())
+//! ```
 
 use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, UnitQuaternion, Vector3};
 

@@ -3,6 +3,19 @@
 //! The convex hull of the sole corners of the feet in contact, in the ground
 //! plane, with the signed distance of a point to it and its half-plane form
 //! `A p ≤ b`, the linear constraint of eq. 14 that keeps the CoP inside.
+//!
+//! ```
+//! use ergo_core::polygon::SupportPolygon;
+//! use nalgebra::Vector2;
+//!
+//! let points = [(0.0, 0.0), (0.3, 0.0), (0.3, 0.2), (0.0, 0.2), (0.1, 0.1)].map(|(x, y)| Vector2::new(x, y));
+//! let hull = SupportPolygon::<f64>::hull(&points)?;
+//! assert_eq!(hull.vertices().len(), 4);
+//! assert!((hull.signed_distance(&Vector2::new(0.1, 0.1)) + 0.1).abs() < 1e-12); // inside, 0.1 m from an edge
+//! assert!((hull.signed_distance(&Vector2::new(0.4, 0.1)) - 0.1).abs() < 1e-12); // outside
+//! assert_eq!(hull.half_planes().len(), 4); // n · p ≤ b for the optimiser
+//! # Ok::<(), ergo_core::Error>(())
+//! ```
 
 use heapless::Vec;
 use nalgebra::{Vector2, Vector3};

@@ -12,6 +12,26 @@
 //! (expand `Σ m_k c_k / M` along the tree). Φ can be computed from a body
 //! model ([`Sesc::from_model`]) or identified from calibration poses
 //! ([`crate::identification`]).
+//!
+//! ```
+//! use ergo_core::load::Tool;
+//! use ergo_core::kinematics::{Kinematics, Posture};
+//! use ergo_core::model::Side;
+//! use ergo_core::presets::sagittal;
+//! use ergo_core::sesc::Sesc;
+//! # let a = ergo_core::anthropometry::Anthropometry::<f64>::de_leva(ergo_core::anthropometry::Sex::Male, 75.0, 1.8)?;
+//! let model = sagittal::model(&a, Side::Right)?;
+//! let kin = Kinematics::compute(&model, &Posture::zero())?;
+//! let phi = Sesc::from_model(&model);
+//! assert!((phi.com(&kin) - kin.com()).norm() < 1e-12);
+//! // eq. 4: a 3.4 kg tool in the hand moves the CoM toward the hand.
+//! let tool = Tool::new(3.4, nalgebra::Vector3::zeros())?;
+//! let with_tool = phi.with_tool(&model, Side::Right, &tool)?;
+//! let m = model.total_mass();
+//! let expected = (kin.com() * m + kin.hand(Side::Right)? * 3.4) / (m + 3.4);
+//! assert!((with_tool.com(&kin) - expected).norm() < 1e-12);
+//! # Ok::<(), ergo_core::Error>(())
+//! ```
 
 use nalgebra::Vector3;
 

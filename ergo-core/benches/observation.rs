@@ -1,0 +1,66 @@
+//! Time per call of the observation kernels (criterion), both presets, f32
+//! and f64. `BENCHMARKS.md` records the results beside Pinocchio's; the
+//! comparison script is `benches/pinocchio/compare.sh`.
+//!
+//! `cargo bench -p ergo-core --bench observation`
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use ergo_core::Real;
+use ergo_core::anthropometry::{Anthropometry, Sex};
+use ergo_core::cop::Stance;
+use ergo_core::kinematics::Kinematics;
+use ergo_core::model::{BodyModel, Side};
+use ergo_core::presets::{sagittal, whole_body};
+use ergo_core::real;
+use nalgebra::Vector3;
+
+mod workloads;
+use workloads::*;
+
+fn bench_preset<T: Real, const N: usize, const P: usize>(
+    c: &mut Criterion,
+    name: &str,
+    model: &BodyModel<T, N>,
+    stance: Stance,
+    axes: [bool; 3],
+) {
+    let p = posture::<T, N>(0);
+    let mut g = c.benchmark_group(name);
+    g.bench_function("bundle", |b| b.iter(|| bundle(model, black_box(&p))));
+    g.bench_function("fk_all_jacobians", |b| b.iter(|| fk_all_jacobians(model, black_box(&p))));
+    g.bench_function("com_jacobian", |b| b.iter(|| com_with_jacobian(model, black_box(&p))));
+    let kin = Kinematics::compute(model, &p).expect("posture");
+    let w = Overload::new(&kin, stance);
+    g.bench_function("overloading", |b| b.iter(|| w.run(black_box(&kin))));
+    g.bench_function("overloading_from_q", |b| {
+        b.iter(|| {
+            let kin = Kinematics::compute(model, black_box(&p)).expect("posture");
+            w.run(&kin)
+        })
+    });
+    let mut filter = kalman::<T>();
+    let sample = Vector3::new(real(0.01), real(0.0), real(1.0));
+    g.bench_function("kalman_step", |b| b.iter(|| filter.step(black_box(&sample))));
+    let id = Identify::<T, N, P>::new(model, axes);
+    g.bench_function("identification_21", |b| b.iter(|| id.run(black_box(&id.rows))));
+    g.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    let a64 = Anthropometry::<f64>::de_leva(Sex::Male, 75.0, 1.80).expect("anthropometry");
+    let a32 = Anthropometry::<f32>::de_leva(Sex::Male, 75.0, 1.80).expect("anthropometry");
+    let s64 = sagittal::model(&a64, Side::Right).expect("model");
+    let s32 = sagittal::model(&a32, Side::Right).expect("model");
+    let w64 = whole_body::model(&a64).expect("model");
+    let w32 = whole_body::model(&a32).expect("model");
+    let single = Stance::Single(Side::Right);
+    bench_preset::<f64, 5, 12>(c, "sagittal_f64", &s64, single, SAGITTAL_AXES);
+    bench_preset::<f32, 5, 12>(c, "sagittal_f32", &s32, single, SAGITTAL_AXES);
+    bench_preset::<f64, 23, 32>(c, "whole_body_f64", &w64, Stance::Double, [true; 3]);
+    bench_preset::<f32, 23, 32>(c, "whole_body_f32", &w32, Stance::Double, [true; 3]);
+}
+
+criterion_group!(observation, benches);
+criterion_main!(observation);
