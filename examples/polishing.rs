@@ -107,7 +107,9 @@ fn main() -> Result<(), Error> {
         let mut q = SVector::<f64, { whole_body::JOINTS }>::zeros();
         q[whole_body::RIGHT_ARM] = shoulder.to_radians();
         q[whole_body::RIGHT_ARM + 3] = elbow.to_radians();
-        results.push(widen(&overloading(&whole, a.hip_height(), q, Stance::Double)?.torques));
+        results.push(widen(
+            &overloading(&whole, a.hip_height(), q, Stance::Double)?.torques,
+        ));
     }
     let (r, l) = (whole_body::RIGHT_LEG, whole_body::LEFT_LEG);
     let rows = [

@@ -28,23 +28,33 @@ fn bench_preset<T: Real, const N: usize, const P: usize>(
 ) {
     let p = posture::<T, N>(0);
     let mut g = c.benchmark_group(name);
-    g.bench_function("bundle", |b| b.iter(|| bundle(model, black_box(&p))));
-    g.bench_function("fk_all_jacobians", |b| b.iter(|| fk_all_jacobians(model, black_box(&p))));
-    g.bench_function("com_jacobian", |b| b.iter(|| com_with_jacobian(model, black_box(&p))));
-    let kin = Kinematics::compute(model, &p).expect("posture");
+    let mut kin = Kinematics::new(model);
+    g.bench_function("bundle", |b| b.iter(|| bundle(&mut kin, black_box(&p))));
+    g.bench_function("fk_all_jacobians", |b| {
+        b.iter(|| fk_all_jacobians(&mut kin, black_box(&p)))
+    });
+    g.bench_function("com_jacobian", |b| {
+        b.iter(|| com_with_jacobian(&mut kin, black_box(&p)))
+    });
+    kin.update(&p).expect("posture");
     let w = Overload::new(&kin, stance);
     g.bench_function("overloading", |b| b.iter(|| w.run(black_box(&kin))));
+    let mut scratch = Kinematics::new(model);
     g.bench_function("overloading_from_q", |b| {
         b.iter(|| {
-            let kin = Kinematics::compute(model, black_box(&p)).expect("posture");
-            w.run(&kin)
+            scratch.update(black_box(&p)).expect("posture");
+            w.run(&scratch)
         })
     });
     let mut filter = kalman::<T>();
     let sample = Vector3::new(real(0.01), real(0.0), real(1.0));
-    g.bench_function("kalman_step", |b| b.iter(|| filter.step(black_box(&sample))));
+    g.bench_function("kalman_step", |b| {
+        b.iter(|| filter.step(black_box(&sample)))
+    });
     let id = Identify::<T, N, P>::new(model, axes);
-    g.bench_function("identification_21", |b| b.iter(|| id.run(black_box(&id.rows))));
+    g.bench_function("identification_21", |b| {
+        b.iter(|| id.run(black_box(&id.rows)))
+    });
     g.finish();
 }
 

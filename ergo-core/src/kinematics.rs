@@ -1,9 +1,16 @@
 //! Forward kinematics, Jacobians, centre of mass and static joint torques.
 //!
-//! One pass over the tree ([`Kinematics::compute`]) computes every link pose,
-//! every joint axis in the world frame and the mass moments of every subtree;
-//! everything else (frames, Jacobians, CoM, CoM Jacobian, gravity and static
-//! torques) is read off that pass without revisiting the trigonometry.
+//! One pass over the tree ([`Kinematics::update`]) computes every link pose,
+//! every joint axis and the mass moments of every subtree, all in the base
+//! frame Σ0; everything else (frames, Jacobians, CoM, CoM Jacobian, gravity
+//! and static torques) is read off that pass without revisiting the
+//! trigonometry, and turned into world axes only where it is returned.
+//!
+//! A **planar** model (every joint about ±y of Σ0, like the sagittal preset)
+//! takes a fast path: every link rotation in Σ0 is a rotation about y, so
+//! the pass composes angles and moves points in the x–z plane (4
+//! multiplications per point instead of 9, none per rotation), and its
+//! Jacobian columns skip the cross products with a general axis.
 //!
 //! Generalised coordinates are `q = [x0, θ0, q_h]` (kim2021 §2.2); their
 //! velocities are `[ẋ0, ω0, q̇_h]` with the base linear velocity `ẋ0` and
@@ -35,7 +42,7 @@ use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, UnitQuaternion, Vector3};
 use crate::Real;
 use crate::environment::Environment;
 use crate::error::{Error, Input, finite_all};
-use crate::model::{BodyModel, LinkId, Side};
+use crate::model::{AxisKind, BodyModel, LinkId, Side};
 use crate::real::real;
 
 /// A posture: base pose and joint angles.
@@ -187,66 +194,129 @@ pub struct ComJacobian<T, const N: usize> {
 }
 
 /// The kinematic state of a model in one posture.
+///
+/// Link poses, joint axes and mass moments are kept in the base frame Σ0
+/// (origin at `x0`); the accessors return world quantities.
 #[derive(Clone, Copy, Debug)]
 pub struct Kinematics<'m, T, const N: usize> {
     model: &'m BodyModel<T, N>,
     base_rotation: Matrix3<T>,
     base_position: Vector3<T>,
+    /// Link rotations in Σ0.
     rotation: [Matrix3<T>; N],
+    /// Joint centres in Σ0.
     origin: [Vector3<T>; N],
+    /// Joint axes in Σ0.
     axis: [Vector3<T>; N],
-    /// Σ m_k c_k over the subtree moved by each joint (world).
+    /// Σ m_k c_k over the subtree moved by each joint, in Σ0.
     moment: [Vector3<T>; N],
+    /// Whole-body CoM in Σ0.
     com: Vector3<T>,
 }
 
 impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
-    /// The forward pass: every link pose and subtree mass moment.
-    ///
-    /// `R_i = R_parent Rot(u_i, q_i)`, `o_i = o_parent + R_parent d_i`, and the
-    /// whole-body CoM `C_M = Σ m_k c_k / M`.
+    /// The kinematic state of `model` in `posture`: [`Kinematics::new`] then
+    /// [`Kinematics::update`].
     pub fn compute(model: &'m BodyModel<T, N>, posture: &Posture<T, N>) -> Result<Self, Error> {
+        let mut kin = Self::new(model);
+        kin.update(posture)?;
+        Ok(kin)
+    }
+
+    /// The state of `model` in the zero posture, to be [`update`](Self::update)d
+    /// every control cycle.
+    pub fn new(model: &'m BodyModel<T, N>) -> Self {
+        let mut kin = Self {
+            model,
+            base_rotation: Matrix3::identity(),
+            base_position: Vector3::zeros(),
+            rotation: [Matrix3::identity(); N],
+            origin: [Vector3::zeros(); N],
+            axis: [Vector3::zeros(); N],
+            moment: [Vector3::zeros(); N],
+            com: Vector3::zeros(),
+        };
+        kin.forward(&SVector::zeros());
+        kin
+    }
+
+    /// The forward pass for a new posture, in place: every link pose and
+    /// subtree mass moment, in Σ0. `R_i = R_parent Rot(u_i, q_i)`,
+    /// `o_i = o_parent + R_parent d_i`, and the whole-body CoM
+    /// `C_M = x0 + R0 Σ m_k c_k / M`.
+    ///
+    /// A posture that fails [`Posture::validate`] is refused and leaves the
+    /// state unchanged.
+    pub fn update(&mut self, posture: &Posture<T, N>) -> Result<(), Error> {
         posture.validate()?;
         let mut orientation = posture.orientation;
         orientation.renormalize();
-        let base_rotation = *orientation.to_rotation_matrix().matrix();
-        let base_position = posture.position;
-        let mut rotation = [Matrix3::identity(); N];
-        let mut origin = [Vector3::zeros(); N];
-        let mut axis = [Vector3::zeros(); N];
-        let mut moment = [Vector3::zeros(); N];
+        self.base_rotation = *orientation.to_rotation_matrix().matrix();
+        self.base_position = posture.position;
+        self.forward(&posture.q);
+        Ok(())
+    }
+
+    fn forward(&mut self, q: &SVector<T, N>) {
+        let model = self.model;
+        let identity = Matrix3::identity();
+        let zero = Vector3::zeros();
         for (i, joint) in model.joints().iter().enumerate() {
-            let (rp, op) = match joint.parent {
-                LinkId::Base => (base_rotation, base_position),
-                LinkId::Joint(p) => (rotation[p], origin[p]),
+            let (s, c) = q[i].sin_cos();
+            let (rotation, origin, axis) = {
+                let (rp, op) = match joint.parent {
+                    LinkId::Base => (&identity, &zero),
+                    LinkId::Joint(p) => (&self.rotation[p], &self.origin[p]),
+                };
+                match model.axis_kind(i) {
+                    AxisKind::Coordinate { index, negative } if model.is_planar() => {
+                        let s = if negative { -s } else { s };
+                        let (cp, sp) = (rp[(0, 0)], rp[(0, 2)]);
+                        let rotation = rotation_y(cp * c - sp * s, sp * c + cp * s);
+                        let sign = if negative { -T::one() } else { T::one() };
+                        (
+                            rotation,
+                            op + rotate_y(cp, sp, &joint.origin),
+                            Vector3::ith(index, sign),
+                        )
+                    }
+                    AxisKind::Coordinate { index, negative } => {
+                        let (s, a) = (if negative { -s } else { s }, rp.column(index));
+                        let axis = if negative { -a } else { a.into_owned() };
+                        (
+                            rotate_columns(rp, index, s, c),
+                            op + rp * joint.origin,
+                            axis,
+                        )
+                    }
+                    AxisKind::General => (
+                        rp * rotation_about(&joint.axis, s, c),
+                        op + rp * joint.origin,
+                        rp * joint.axis,
+                    ),
+                }
             };
-            origin[i] = op + rp * joint.origin;
-            axis[i] = rp * joint.axis;
-            rotation[i] = rp * rotation_about(&joint.axis, posture.q[i]);
             let link = &model.links()[i];
-            moment[i] = (origin[i] + rotation[i] * link.com) * link.mass;
+            let com = if model.is_planar() {
+                rotate_y(rotation[(0, 0)], rotation[(0, 2)], &link.com)
+            } else {
+                rotation * link.com
+            };
+            self.moment[i] = (origin + com) * link.mass;
+            self.rotation[i] = rotation;
+            self.origin[i] = origin;
+            self.axis[i] = axis;
         }
         let base = model.base();
-        let mut total = (base_position + base_rotation * base.com) * base.mass;
+        let mut total = base.com * base.mass;
         for i in (0..N).rev() {
+            let m = self.moment[i];
             match model.joints()[i].parent {
-                LinkId::Joint(p) => {
-                    let m = moment[i];
-                    moment[p] += m;
-                }
-                LinkId::Base => total += moment[i],
+                LinkId::Joint(p) => self.moment[p] += m,
+                LinkId::Base => total += m,
             }
         }
-        Ok(Self {
-            model,
-            base_rotation,
-            base_position,
-            rotation,
-            origin,
-            axis,
-            moment,
-            com: total / model.total_mass(),
-        })
+        self.com = total / model.total_mass();
     }
 
     /// The model this state belongs to.
@@ -259,11 +329,31 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         self.base_position
     }
 
+    /// Orientation `R0` of the base (base to world).
+    pub fn base_rotation(&self) -> &Matrix3<T> {
+        &self.base_rotation
+    }
+
+    /// Rotation and origin of a link moved by joint `i`, in the base frame Σ0.
+    pub fn in_base(&self, i: usize) -> Option<(&Matrix3<T>, &Vector3<T>)> {
+        Some((self.rotation.get(i)?, self.origin.get(i)?))
+    }
+
+    /// A world vector in Σ0 axes.
+    fn vector_in_base(&self, v: &Vector3<T>) -> Vector3<T> {
+        self.base_rotation.tr_mul(v)
+    }
+
+    /// A world point relative to `x0`, in Σ0 axes.
+    fn point_to_base(&self, p: &Vector3<T>) -> Vector3<T> {
+        self.vector_in_base(&(p - self.base_position))
+    }
+
     /// Orientation (rotation matrix, link to world) of a link.
     pub fn rotation(&self, link: LinkId) -> Option<Matrix3<T>> {
         match link {
             LinkId::Base => Some(self.base_rotation),
-            LinkId::Joint(i) => self.rotation.get(i).copied(),
+            LinkId::Joint(i) => Some(self.base_rotation * self.rotation.get(i)?),
         }
     }
 
@@ -271,18 +361,22 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     pub fn origin(&self, link: LinkId) -> Option<Vector3<T>> {
         match link {
             LinkId::Base => Some(self.base_position),
-            LinkId::Joint(i) => self.origin.get(i).copied(),
+            LinkId::Joint(i) => Some(self.base_position + self.base_rotation * self.origin.get(i)?),
         }
     }
 
     /// World direction of joint `i`'s axis.
     pub fn axis(&self, i: usize) -> Option<Vector3<T>> {
-        self.axis.get(i).copied()
+        Some(self.base_rotation * self.axis.get(i)?)
     }
 
     /// World position of a point given in a link frame.
     pub fn point(&self, link: LinkId, local: &Vector3<T>) -> Option<Vector3<T>> {
-        Some(self.origin(link)? + self.rotation(link)? * local)
+        let in_base = match link {
+            LinkId::Base => *local,
+            LinkId::Joint(i) => self.origin.get(i)? + self.rotation.get(i)? * local,
+        };
+        Some(self.base_position + self.base_rotation * in_base)
     }
 
     /// World position of the grip point of the hand on `side`.
@@ -301,7 +395,17 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
 
     /// Whole-body centre of mass `C_M` (world).
     pub fn com(&self) -> Vector3<T> {
-        self.com
+        self.base_position + self.base_rotation * self.com
+    }
+
+    /// `a_j × r` for joint `j` (Σ0): a permutation of `r` on a planar model.
+    fn axis_cross(&self, j: usize, r: &Vector3<T>) -> Vector3<T> {
+        if self.model.is_planar() {
+            let a = self.axis[j].y;
+            Vector3::new(a * r.z, T::zero(), -(a * r.x))
+        } else {
+            self.axis[j].cross(r)
+        }
     }
 
     /// The geometric Jacobian of the world point `p` moving with `link`.
@@ -309,14 +413,17 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     /// Column of joint `j` on the link's chain: `[a_j × (p − o_j); a_j]`;
     /// base block `[[I, −[p − x0]×], [0, I]]`.
     pub fn jacobian(&self, link: LinkId, p: &Vector3<T>) -> Option<Jacobian<T, N>> {
-        self.rotation(link)?;
+        if let LinkId::Joint(i) = link {
+            self.rotation.get(i)?;
+        }
         let mut base = Matrix6::identity();
         base.fixed_view_mut::<3, 3>(0, 3)
             .copy_from(&(-(p - self.base_position).cross_matrix()));
         let mut joints = SMatrix::<T, 6, N>::zeros();
+        let p0 = self.point_to_base(p);
         for j in self.model.chain(link) {
-            let a = self.axis[j];
-            let v = a.cross(&(p - self.origin[j]));
+            let v = self.base_rotation * self.axis_cross(j, &(p0 - self.origin[j]));
+            let a = self.base_rotation * self.axis[j];
             joints.fixed_view_mut::<3, 1>(0, j).copy_from(&v);
             joints.fixed_view_mut::<3, 1>(3, j).copy_from(&a);
         }
@@ -330,6 +437,13 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         self.jacobian(link, &p).ok_or(Error::MissingHand(side))
     }
 
+    /// `a_j × (S_j − M_j o_j)` in Σ0: the subtree's mass-weighted lever arm
+    /// turned by joint `j` (the CoM Jacobian column times `M`).
+    fn subtree_lever(&self, j: usize) -> Vector3<T> {
+        let lever = self.moment[j] - self.origin[j] * self.model.subtree_mass(j);
+        self.axis_cross(j, &lever)
+    }
+
     /// The Jacobian of the whole-body CoM.
     ///
     /// Column of joint `j`: `a_j × (S_j − M_j o_j) / M`, with `M_j` the mass
@@ -338,12 +452,13 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let total = self.model.total_mass();
         let mut base = SMatrix::<T, 3, 6>::zeros();
         base.fixed_view_mut::<3, 3>(0, 0).fill_with_identity();
+        let arm = self.base_rotation * self.com;
         base.fixed_view_mut::<3, 3>(0, 3)
-            .copy_from(&(-(self.com - self.base_position).cross_matrix()));
+            .copy_from(&(-arm.cross_matrix()));
         let mut joints = SMatrix::<T, 3, N>::zeros();
+        let rotation = self.base_rotation / total;
         for j in 0..N {
-            let lever = self.moment[j] - self.origin[j] * self.model.subtree_mass(j);
-            joints.set_column(j, &(self.axis[j].cross(&lever) / total));
+            joints.set_column(j, &(rotation * self.subtree_lever(j)));
         }
         ComJacobian { base, joints }
     }
@@ -355,11 +470,12 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let weight = Vector3::z() * (self.model.total_mass() * env.gravity());
         let mut g = GeneralizedForce::zero();
         g.base.fixed_rows_mut::<3>(0).copy_from(&weight);
-        let arm = self.com - self.base_position;
+        let arm = self.base_rotation * self.com;
         g.base.fixed_rows_mut::<3>(3).copy_from(&arm.cross(&weight));
+        // The world's up in Σ0, scaled by g.
+        let up = self.base_rotation.row(2).transpose() * env.gravity();
         for j in 0..N {
-            let lever = self.moment[j] - self.origin[j] * self.model.subtree_mass(j);
-            g.joints[j] = self.axis[j].cross(&lever).z * env.gravity();
+            g.joints[j] = self.subtree_lever(j).dot(&up);
         }
         g
     }
@@ -375,15 +491,18 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         w: &Wrench<T>,
         k: T,
     ) -> Option<()> {
-        self.rotation(link)?;
+        if let LinkId::Joint(i) = link {
+            self.rotation.get(i)?;
+        }
         let (f, m) = (w.force * k, w.moment * k);
         let base_moment = m + (p - self.base_position).cross(&f);
         for r in 0..3 {
             out.base[r] += f[r];
             out.base[3 + r] += base_moment[r];
         }
+        let (f0, m0, p0) = (self.vector_in_base(&f), self.vector_in_base(&m), self.point_to_base(p));
         for j in self.model.chain(link) {
-            out.joints[j] += self.axis[j].dot(&(m + (p - self.origin[j]).cross(&f)));
+            out.joints[j] += self.axis[j].dot(&(m0 + (p0 - self.origin[j]).cross(&f0)));
         }
         Some(())
     }
@@ -408,9 +527,43 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     }
 }
 
-/// Rotation by `angle` about the unit vector `u` (Rodrigues' formula).
-fn rotation_about<T: Real>(u: &Vector3<T>, angle: T) -> Matrix3<T> {
-    let (s, c) = angle.sin_cos();
+/// The rotation about y with cosine `c` and sine `s`.
+fn rotation_y<T: Real>(c: T, s: T) -> Matrix3<T> {
+    Matrix3::new(
+        c,
+        T::zero(),
+        s,
+        T::zero(),
+        T::one(),
+        T::zero(),
+        -s,
+        T::zero(),
+        c,
+    )
+}
+
+/// `R_y v` for the rotation about y with cosine `c` and sine `s`.
+fn rotate_y<T: Real>(c: T, s: T, v: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(c * v.x + s * v.z, v.y, c * v.z - s * v.x)
+}
+
+/// `R Rot(e_k, θ)` for `s = sin θ`, `c = cos θ`: with `(i, j)` the axes
+/// after `k` in cyclic order, column i becomes `c r_i + s r_j`, column j
+/// becomes `c r_j − s r_i`, column k is unchanged.
+#[inline]
+fn rotate_columns<T: Real>(r: &Matrix3<T>, k: usize, s: T, c: T) -> Matrix3<T> {
+    let (r0, r1, r2) = (r.column(0), r.column(1), r.column(2));
+    let columns = match k {
+        0 => [r0.into_owned(), r1 * c + r2 * s, r2 * c - r1 * s],
+        1 => [r0 * c - r2 * s, r1.into_owned(), r2 * c + r0 * s],
+        _ => [r0 * c + r1 * s, r1 * c - r0 * s, r2.into_owned()],
+    };
+    Matrix3::from_columns(&columns)
+}
+
+/// Rotation about the unit vector `u` by the angle whose sine and cosine are
+/// `s` and `c` (Rodrigues' formula).
+fn rotation_about<T: Real>(u: &Vector3<T>, s: T, c: T) -> Matrix3<T> {
     let t = T::one() - c;
     let (x, y, z) = (u.x, u.y, u.z);
     Matrix3::new(

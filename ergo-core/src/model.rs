@@ -114,6 +114,36 @@ pub struct BodyModel<T, const N: usize> {
     feet: [Option<Foot<T>>; 2],
     subtree_mass: [T; N],
     total_mass: T,
+    axis_kind: [AxisKind; N],
+    planar: bool,
+}
+
+/// How a joint's axis enters the forward pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum AxisKind {
+    /// `±e_index`: a rotation mixes two columns of the parent rotation
+    /// (12 multiplications instead of a 3×3 product).
+    Coordinate {
+        /// Which coordinate axis.
+        index: usize,
+        /// Whether the axis is `−e_index`.
+        negative: bool,
+    },
+    /// Any other unit vector: Rodrigues' formula and a 3×3 product.
+    General,
+}
+
+impl AxisKind {
+    fn of<T: Real>(axis: &Vector3<T>) -> Self {
+        let on = |k: usize| (0..3).all(|b| b == k || axis[b] == T::zero());
+        match (0..3).find(|&k| on(k)) {
+            Some(index) => AxisKind::Coordinate {
+                index,
+                negative: axis[index] < T::zero(),
+            },
+            None => AxisKind::General,
+        }
+    }
 }
 
 /// Parts of a body model before validation; see [`BodyModel::new`].
@@ -180,7 +210,13 @@ impl<T: Real, const N: usize> BodyModel<T, N> {
         if total_mass <= T::zero() {
             return Err(Error::NotPositive(Input::BodyMass));
         }
+        let axis_kind = parts.joints.map(|j| AxisKind::of(&j.axis));
+        let planar = axis_kind
+            .iter()
+            .all(|k| matches!(k, AxisKind::Coordinate { index: 1, .. }));
         Ok(Self {
+            axis_kind,
+            planar,
             base: parts.base,
             joints: parts.joints,
             links: parts.links,
@@ -247,6 +283,16 @@ impl<T: Real, const N: usize> BodyModel<T, N> {
     /// Mass of the subtree moved by joint `i` (link `i` and its descendants).
     pub fn subtree_mass(&self, i: usize) -> T {
         self.subtree_mass[i]
+    }
+
+    pub(crate) fn axis_kind(&self, i: usize) -> AxisKind {
+        self.axis_kind[i]
+    }
+
+    /// Whether every joint turns about ±y: the model moves in the x–z plane
+    /// of Σ0, and kinematics takes its planar fast path.
+    pub fn is_planar(&self) -> bool {
+        self.planar
     }
 
     /// The joints from `link` up to the base, nearest first (empty for the

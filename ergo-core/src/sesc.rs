@@ -98,20 +98,17 @@ impl<T: Real, const N: usize> Sesc<T, N> {
         Ok(())
     }
 
-    /// The whole-body CoM of kim2021 eq. 2: `C_M = x0 + Σ_k R_k φ_k`.
+    /// The whole-body CoM of kim2021 eq. 2: `C_M = x0 + Σ_k R_k φ_k`
+    /// (evaluated as `x0 + R0 (φ_0 + Σ_k R0_k φ_k)` with the link rotations
+    /// `R0_k` in Σ0).
     pub fn com(&self, kin: &Kinematics<'_, T, N>) -> Vector3<T> {
-        let mut com = kin.base_position();
-        for (link, phi) in core::iter::once((LinkId::Base, &self.base)).chain(
-            self.links
-                .iter()
-                .enumerate()
-                .map(|(i, v)| (LinkId::Joint(i), v)),
-        ) {
-            if let Some(r) = kin.rotation(link) {
-                com += r * phi;
+        let mut sum = self.base;
+        for (i, phi) in self.links.iter().enumerate() {
+            if let Some((r, _)) = kin.in_base(i) {
+                sum += r * phi;
             }
         }
-        com
+        kin.base_position() + kin.base_rotation() * sum
     }
 
     /// The tool-extended parameters Φ̄ of kim2021 eq. 4, for `tool` held in

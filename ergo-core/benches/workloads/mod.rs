@@ -42,10 +42,16 @@ fn hand_force<T: Real>() -> Wrench<T> {
 /// Pinocchio's bundle: FK with all frames, the right hand's Jacobian, CoM,
 /// CoM Jacobian, gravity, and static torques under a right-hand force.
 pub fn bundle<T: Real, const N: usize>(
-    model: &BodyModel<T, N>,
+    kin: &mut Kinematics<'_, T, N>,
     p: &Posture<T, N>,
-) -> (Vector3<T>, Jacobian<T, N>, GeneralizedForce<T, N>, Vector3<T>) {
-    let kin = Kinematics::compute(model, p).expect("posture");
+) -> (
+    Vector3<T>,
+    Jacobian<T, N>,
+    GeneralizedForce<T, N>,
+    GeneralizedForce<T, N>,
+) {
+    kin.update(p).expect("posture");
+    let model = kin.model();
     let mut frames = Vector3::zeros();
     for side in Side::BOTH {
         if let Ok(h) = kin.hand(side) {
@@ -59,20 +65,22 @@ pub fn bundle<T: Real, const N: usize>(
     let com = kin.com();
     let jcom = kin.com_jacobian();
     let env = Environment::default();
+    let gravity = kin.gravity(&env);
     let grip = kin.hand(Side::Right).expect("hand");
     let link = model.hand(Side::Right).expect("hand").link;
-    let tau = kin
-        .static_torques(&env, &[(link, grip, hand_force())])
+    let mut tau = gravity;
+    kin.add_wrench(&mut tau, link, &grip, &hand_force(), -T::one())
         .expect("link");
-    (frames + com + jcom.joints.column(0), jac, tau, kin.gravity(&env).base.xyz())
+    (frames + com + jcom.joints.column(0), jac, gravity, tau)
 }
 
 /// FK and the Jacobians of every contact frame (hands, heels, toes).
 pub fn fk_all_jacobians<T: Real, const N: usize>(
-    model: &BodyModel<T, N>,
+    kin: &mut Kinematics<'_, T, N>,
     p: &Posture<T, N>,
 ) -> T {
-    let kin = Kinematics::compute(model, p).expect("posture");
+    kin.update(p).expect("posture");
+    let model = kin.model();
     let mut acc = T::zero();
     for side in Side::BOTH {
         if let Ok(j) = kin.hand_jacobian(side) {
@@ -90,10 +98,10 @@ pub fn fk_all_jacobians<T: Real, const N: usize>(
 
 /// FK, the CoM and the CoM Jacobian.
 pub fn com_with_jacobian<T: Real, const N: usize>(
-    model: &BodyModel<T, N>,
+    kin: &mut Kinematics<'_, T, N>,
     p: &Posture<T, N>,
 ) -> (Vector3<T>, T) {
-    let kin = Kinematics::compute(model, p).expect("posture");
+    kin.update(p).expect("posture");
     let j = kin.com_jacobian();
     (kin.com(), j.joints[(0, 0)])
 }
@@ -107,25 +115,35 @@ pub struct Overload<T, const N: usize> {
 
 impl<T: Real, const N: usize> Overload<T, N> {
     pub fn new(kin: &Kinematics<'_, T, N>, stance: Stance) -> Self {
-        let tool = Tool::new(real(3.4), Vector3::new(real(0.02), real(0.0), real(-0.05))).expect("tool");
+        let tool =
+            Tool::new(real(3.4), Vector3::new(real(0.02), real(0.0), real(-0.05))).expect("tool");
         Self {
             sesc: Sesc::from_model(kin.model()),
-            loads: HandLoads::tool(kin, Side::Right, &tool, &Environment::default()).expect("loads"),
+            loads: HandLoads::tool(kin, Side::Right, &tool, &Environment::default())
+                .expect("loads"),
             stance,
         }
     }
 
     pub fn run(&self, kin: &Kinematics<'_, T, N>) -> Overloading<T, N> {
         let env = Environment::default();
-        overloading_torques(kin, &self.sesc, &self.loads, self.stance, &Vector3::zeros(), &env)
-            .expect("overloading")
+        overloading_torques(
+            kin,
+            &self.sesc,
+            &self.loads,
+            self.stance,
+            &Vector3::zeros(),
+            &env,
+        )
+        .expect("overloading")
     }
 }
 
 /// A started Kalman filter at 120 Hz.
 pub fn kalman<T: Real>() -> ComFilter<T> {
     let mut f = ComFilter::new(KalmanSettings::new(real(120.0))).expect("filter");
-    f.step(&Vector3::new(real(0.0), real(0.0), real(1.0))).expect("sample");
+    f.step(&Vector3::new(real(0.0), real(0.0), real(1.0)))
+        .expect("sample");
     f
 }
 
@@ -159,6 +177,8 @@ impl<'m, T: Real, const N: usize, const P: usize> Identify<'m, T, N, P> {
         for (kin, cop) in poses {
             id.add_pose(kin, cop).expect("pose");
         }
-        id.solve(&RankSettings::default()).expect("identified").condition
+        id.solve(&RankSettings::default())
+            .expect("identified")
+            .condition
     }
 }

@@ -1,0 +1,129 @@
+//! Instruction counts of the observation kernels under callgrind: one kernel
+//! per run, selected by name, measured inside `icount::measure`.
+//!
+//! `benches/icount.sh` builds this and runs every kernel under
+//! `valgrind --tool=callgrind --toggle-collect='icount::measure*'`; by hand:
+//! `cargo bench -p ergo-core --bench icount -- list`.
+
+use std::hint::black_box;
+
+use ergo_core::Real;
+use ergo_core::anthropometry::{Anthropometry, Sex};
+use ergo_core::cop::Stance;
+use ergo_core::kinematics::Kinematics;
+use ergo_core::model::{BodyModel, Side};
+use ergo_core::presets::{sagittal, whole_body};
+use ergo_core::real;
+use nalgebra::Vector3;
+
+mod workloads;
+use workloads::*;
+
+const KERNELS: [&str; 7] = [
+    "bundle",
+    "fk_all_jacobians",
+    "com_jacobian",
+    "overloading",
+    "overloading_from_q",
+    "kalman_step",
+    "identification_21",
+];
+
+/// The measured region: callgrind counts only inside this function.
+#[inline(never)]
+fn measure<R>(f: impl FnOnce() -> R) -> R {
+    black_box(f())
+}
+
+fn run<T: Real, const N: usize, const P: usize>(
+    kernel: &str,
+    model: &BodyModel<T, N>,
+    stance: Stance,
+    axes: [bool; 3],
+) {
+    let p = posture::<T, N>(0);
+    let mut kin = Kinematics::new(model);
+    match kernel {
+        "bundle" => {
+            let _ = measure(|| bundle(&mut kin, black_box(&p)));
+        }
+        "fk_all_jacobians" => {
+            let _ = measure(|| fk_all_jacobians(&mut kin, black_box(&p)));
+        }
+        "com_jacobian" => {
+            let _ = measure(|| com_with_jacobian(&mut kin, black_box(&p)));
+        }
+        "overloading" => {
+            kin.update(&p).expect("posture");
+            let w = Overload::new(&kin, stance);
+            let _ = measure(|| w.run(black_box(&kin)));
+        }
+        "overloading_from_q" => {
+            kin.update(&p).expect("posture");
+            let w = Overload::new(&kin, stance);
+            let mut scratch = Kinematics::new(model);
+            let _ = measure(|| {
+                scratch.update(black_box(&p)).expect("posture");
+                w.run(&scratch)
+            });
+        }
+        "kalman_step" => {
+            let mut f = kalman::<T>();
+            let sample = Vector3::new(real(0.01), real(0.0), real(1.0));
+            let _ = measure(|| f.step(black_box(&sample)));
+        }
+        "identification_21" => {
+            let id = Identify::<T, N, P>::new(model, axes);
+            let _ = measure(|| id.run(black_box(&id.rows)));
+        }
+        other => panic!("unknown kernel {other}; try `list`"),
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| a != "--bench")
+        .collect();
+    if args.first().is_none_or(|a| a == "list") {
+        for preset in ["sagittal", "whole_body"] {
+            for scalar in ["f64", "f32"] {
+                for k in KERNELS {
+                    println!("{preset} {scalar} {k}");
+                }
+            }
+        }
+        return;
+    }
+    let [preset, scalar, kernel] = [&args[0], &args[1], &args[2]];
+    let a64 = Anthropometry::<f64>::de_leva(Sex::Male, 75.0, 1.80).expect("anthropometry");
+    let a32 = Anthropometry::<f32>::de_leva(Sex::Male, 75.0, 1.80).expect("anthropometry");
+    let single = Stance::Single(Side::Right);
+    match (preset.as_str(), scalar.as_str()) {
+        ("sagittal", "f64") => run::<f64, 5, 12>(
+            kernel,
+            &sagittal::model(&a64, Side::Right).expect("model"),
+            single,
+            SAGITTAL_AXES,
+        ),
+        ("sagittal", "f32") => run::<f32, 5, 12>(
+            kernel,
+            &sagittal::model(&a32, Side::Right).expect("model"),
+            single,
+            SAGITTAL_AXES,
+        ),
+        ("whole_body", "f64") => run::<f64, 23, 32>(
+            kernel,
+            &whole_body::model(&a64).expect("model"),
+            Stance::Double,
+            [true; 3],
+        ),
+        ("whole_body", "f32") => run::<f32, 23, 32>(
+            kernel,
+            &whole_body::model(&a32).expect("model"),
+            Stance::Double,
+            [true; 3],
+        ),
+        other => panic!("unknown preset/scalar {other:?}"),
+    }
+}
