@@ -19,11 +19,12 @@ use nalgebra::Vector3;
 mod workloads;
 use workloads::*;
 
-const KERNELS: [&str; 7] = [
+const KERNELS: [&str; 8] = [
     "bundle",
     "fk_all_jacobians",
     "com_jacobian",
     "overloading",
+    "overloading_double",
     "overloading_from_q",
     "kalman_step",
     "identification_21",
@@ -38,9 +39,9 @@ fn measure<R>(f: impl FnOnce() -> R) -> R {
 fn run<T: Real, const N: usize, const P: usize>(
     kernel: &str,
     model: &BodyModel<T, N>,
-    stance: Stance,
     axes: [bool; 3],
 ) {
+    let stance = Stance::Single(Side::Right);
     let p = posture::<T, N>(0);
     let mut kin = Kinematics::new(model);
     match kernel {
@@ -57,6 +58,13 @@ fn run<T: Real, const N: usize, const P: usize>(
             kin.update(&p).expect("posture");
             let w = Overload::new(&kin, stance);
             let _ = measure(|| w.run(black_box(&kin)));
+        }
+        "overloading_double" => {
+            kin.update(&p).expect("posture");
+            if model.foot(Side::Left).is_ok() {
+                let w = Overload::new(&kin, Stance::Double);
+                let _ = measure(|| w.run(black_box(&kin)));
+            }
         }
         "overloading_from_q" => {
             kin.update(&p).expect("posture");
@@ -89,7 +97,9 @@ fn main() {
         for preset in ["sagittal", "whole_body"] {
             for scalar in ["f64", "f32"] {
                 for k in KERNELS {
-                    println!("{preset} {scalar} {k}");
+                    if !(preset == "sagittal" && k == "overloading_double") {
+                        println!("{preset} {scalar} {k}");
+                    }
                 }
             }
         }
@@ -98,32 +108,23 @@ fn main() {
     let [preset, scalar, kernel] = [&args[0], &args[1], &args[2]];
     let a64 = Anthropometry::<f64>::de_leva(Sex::Male, 75.0, 1.80).expect("anthropometry");
     let a32 = Anthropometry::<f32>::de_leva(Sex::Male, 75.0, 1.80).expect("anthropometry");
-    let single = Stance::Single(Side::Right);
     match (preset.as_str(), scalar.as_str()) {
         ("sagittal", "f64") => run::<f64, 5, 12>(
             kernel,
             &sagittal::model(&a64, Side::Right).expect("model"),
-            single,
             SAGITTAL_AXES,
         ),
         ("sagittal", "f32") => run::<f32, 5, 12>(
             kernel,
             &sagittal::model(&a32, Side::Right).expect("model"),
-            single,
             SAGITTAL_AXES,
         ),
-        ("whole_body", "f64") => run::<f64, 23, 32>(
-            kernel,
-            &whole_body::model(&a64).expect("model"),
-            Stance::Double,
-            [true; 3],
-        ),
-        ("whole_body", "f32") => run::<f32, 23, 32>(
-            kernel,
-            &whole_body::model(&a32).expect("model"),
-            Stance::Double,
-            [true; 3],
-        ),
+        ("whole_body", "f64") => {
+            run::<f64, 23, 32>(kernel, &whole_body::model(&a64).expect("model"), [true; 3])
+        }
+        ("whole_body", "f32") => {
+            run::<f32, 23, 32>(kernel, &whole_body::model(&a32).expect("model"), [true; 3])
+        }
         other => panic!("unknown preset/scalar {other:?}"),
     }
 }

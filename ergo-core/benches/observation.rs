@@ -1,6 +1,8 @@
 //! Time per call of the observation kernels (criterion), both presets, f32
-//! and f64. `BENCHMARKS.md` records the results beside Pinocchio's; the
-//! comparison script is `benches/pinocchio/compare.sh`.
+//! and f64. Overloading torques are timed in single support on the right
+//! foot (Pinocchio's reference quantity) and, for the whole body, also in
+//! double support. `BENCHMARKS.md` records the results beside Pinocchio's;
+//! `benches/compare.sh` runs both side by side.
 //!
 //! `cargo bench -p ergo-core --bench observation`
 
@@ -23,7 +25,7 @@ fn bench_preset<T: Real, const N: usize, const P: usize>(
     c: &mut Criterion,
     name: &str,
     model: &BodyModel<T, N>,
-    stance: Stance,
+    double: Option<Stance>,
     axes: [bool; 3],
 ) {
     let p = posture::<T, N>(0);
@@ -37,8 +39,12 @@ fn bench_preset<T: Real, const N: usize, const P: usize>(
         b.iter(|| com_with_jacobian(&mut kin, black_box(&p)))
     });
     kin.update(&p).expect("posture");
-    let w = Overload::new(&kin, stance);
+    let w = Overload::new(&kin, Stance::Single(Side::Right));
     g.bench_function("overloading", |b| b.iter(|| w.run(black_box(&kin))));
+    if let Some(stance) = double {
+        let w = Overload::new(&kin, stance);
+        g.bench_function("overloading_double", |b| b.iter(|| w.run(black_box(&kin))));
+    }
     let mut scratch = Kinematics::new(model);
     g.bench_function("overloading_from_q", |b| {
         b.iter(|| {
@@ -65,11 +71,11 @@ fn benches(c: &mut Criterion) {
     let s32 = sagittal::model(&a32, Side::Right).expect("model");
     let w64 = whole_body::model(&a64).expect("model");
     let w32 = whole_body::model(&a32).expect("model");
-    let single = Stance::Single(Side::Right);
-    bench_preset::<f64, 5, 12>(c, "sagittal_f64", &s64, single, SAGITTAL_AXES);
-    bench_preset::<f32, 5, 12>(c, "sagittal_f32", &s32, single, SAGITTAL_AXES);
-    bench_preset::<f64, 23, 32>(c, "whole_body_f64", &w64, Stance::Double, [true; 3]);
-    bench_preset::<f32, 23, 32>(c, "whole_body_f32", &w32, Stance::Double, [true; 3]);
+    let double = Some(Stance::Double);
+    bench_preset::<f64, 5, 12>(c, "sagittal_f64", &s64, None, SAGITTAL_AXES);
+    bench_preset::<f32, 5, 12>(c, "sagittal_f32", &s32, None, SAGITTAL_AXES);
+    bench_preset::<f64, 23, 32>(c, "whole_body_f64", &w64, double, [true; 3]);
+    bench_preset::<f32, 23, 32>(c, "whole_body_f32", &w32, double, [true; 3]);
 }
 
 criterion_group!(observation, benches);

@@ -500,7 +500,11 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             out.base[r] += f[r];
             out.base[3 + r] += base_moment[r];
         }
-        let (f0, m0, p0) = (self.vector_in_base(&f), self.vector_in_base(&m), self.point_to_base(p));
+        let (f0, m0, p0) = (
+            self.vector_in_base(&f),
+            self.vector_in_base(&m),
+            self.point_to_base(p),
+        );
         for j in self.model.chain(link) {
             out.joints[j] += self.axis[j].dot(&(m0 + (p0 - self.origin[j]).cross(&f0)));
         }

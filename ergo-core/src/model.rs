@@ -116,6 +116,8 @@ pub struct BodyModel<T, const N: usize> {
     total_mass: T,
     axis_kind: [AxisKind; N],
     planar: bool,
+    /// Parent joint of each joint, `N` for the base (for [`Chain`]).
+    parents: [usize; N],
 }
 
 /// How a joint's axis enters the forward pass.
@@ -214,9 +216,14 @@ impl<T: Real, const N: usize> BodyModel<T, N> {
         let planar = axis_kind
             .iter()
             .all(|k| matches!(k, AxisKind::Coordinate { index: 1, .. }));
+        let parents = parts.joints.map(|j| match j.parent {
+            LinkId::Joint(p) => p,
+            LinkId::Base => N,
+        });
         Ok(Self {
             axis_kind,
             planar,
+            parents,
             base: parts.base,
             joints: parts.joints,
             links: parts.links,
@@ -297,10 +304,13 @@ impl<T: Real, const N: usize> BodyModel<T, N> {
 
     /// The joints from `link` up to the base, nearest first (empty for the
     /// base and for a link the model does not have).
-    pub fn chain(&self, link: LinkId) -> Chain<'_, T, N> {
+    pub fn chain(&self, link: LinkId) -> Chain<'_, N> {
         Chain {
-            joints: &self.joints,
-            next: link,
+            parents: &self.parents,
+            next: match link {
+                LinkId::Joint(i) if i < N => i,
+                _ => N,
+            },
         }
     }
 
@@ -319,21 +329,18 @@ fn check_link<const N: usize>(link: LinkId, what: Input) -> Result<(), Error> {
 
 /// Iterator over the joints that move a link, from the link up to the base.
 #[derive(Clone, Debug)]
-pub struct Chain<'a, T, const N: usize> {
-    joints: &'a [Joint<T>; N],
-    next: LinkId,
+pub struct Chain<'a, const N: usize> {
+    /// Parent joint of each joint, `N` for the base.
+    parents: &'a [usize; N],
+    next: usize,
 }
 
-impl<T, const N: usize> Iterator for Chain<'_, T, N> {
+impl<const N: usize> Iterator for Chain<'_, N> {
     type Item = usize;
 
     fn next(&mut self) -> Option<usize> {
-        match self.next {
-            LinkId::Base => None,
-            LinkId::Joint(i) => {
-                self.next = self.joints.get(i)?.parent;
-                Some(i)
-            }
-        }
+        let i = self.next;
+        self.next = *self.parents.get(i)?;
+        Some(i)
     }
 }

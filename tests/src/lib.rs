@@ -171,6 +171,15 @@ pub mod oracle {
         }
     }
 
+    /// The side named "left" or "right" in an oracle file.
+    pub fn side(name: &str) -> ergo_core::model::Side {
+        match name {
+            "left" => ergo_core::model::Side::Left,
+            "right" => ergo_core::model::Side::Right,
+            other => panic!("unknown side {other}"),
+        }
+    }
+
     /// A `Vector3<T>` from three `f64`.
     pub fn vec3<T: Real>(v: &[f64; 3]) -> Vector3<T> {
         Vector3::new(

@@ -8,16 +8,8 @@ use ergo_core::Real;
 use ergo_core::environment::Environment;
 use ergo_core::kinematics::{GeneralizedForce, Jacobian, Kinematics, Wrench};
 use ergo_core::model::{BodyModel, Side};
-use ergo_tests::oracle::{PinocchioFile, assert_close, f64_of, load, vec3};
+use ergo_tests::oracle::{PinocchioFile, assert_close, f64_of, load, side, vec3};
 use ergo_tests::subject;
-
-fn side(s: &str) -> Side {
-    match s {
-        "left" => Side::Left,
-        "right" => Side::Right,
-        other => panic!("unknown side {other}"),
-    }
-}
 
 fn flat<T: Real>(it: impl IntoIterator<Item = T>) -> Vec<f64> {
     it.into_iter().map(f64_of).collect()

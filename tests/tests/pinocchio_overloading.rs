@@ -13,17 +13,9 @@ use ergo_core::load::{HandLoads, Tool};
 use ergo_core::model::{BodyModel, Side};
 use ergo_core::overloading::{joint_torques, overloading_torques};
 use ergo_core::sesc::Sesc;
-use ergo_tests::oracle::{LoadSpec, PinocchioFile, assert_close, f64_of, load, vec3};
+use ergo_tests::oracle::{LoadSpec, PinocchioFile, assert_close, f64_of, load, side, vec3};
 use ergo_tests::subject;
 use nalgebra::Vector3;
-
-fn side(s: &str) -> Side {
-    match s {
-        "left" => Side::Left,
-        "right" => Side::Right,
-        other => panic!("unknown side {other}"),
-    }
-}
 
 fn loads<T: Real, const N: usize>(
     kin: &Kinematics<'_, T, N>,
