@@ -7,7 +7,7 @@
 use ergo_core::Real;
 use ergo_core::environment::Environment;
 use ergo_core::kinematics::{GeneralizedForce, Jacobian, Kinematics, Wrench};
-use ergo_core::model::{BodyModel, Side};
+use ergo_core::model::BodyModel;
 use ergo_tests::oracle::{PinocchioFile, assert_close, f64_of, load, side, vec3};
 use ergo_tests::subject;
 
