@@ -78,18 +78,22 @@ impl<T: Real, const N: usize> Posture<T, N> {
     /// Checks that every number is finite and the quaternion has unit norm
     /// (within 1e-3, so that an `f32` quaternion read off a sensor passes).
     pub fn validate(&self) -> Result<(), Error> {
+        self.check().map(|_| ())
+    }
+
+    /// [`Posture::validate`], returning the quaternion's norm.
+    fn check(&self) -> Result<T, Error> {
         finite_all(&self.position, Input::BasePosition)?;
         let quat = self.orientation.as_ref().coords;
         finite_all(&quat, Input::BaseOrientation)?;
-        if (quat.norm() - T::one()).abs() > real(1e-3) {
+        let norm = quat.norm();
+        if (norm - T::one()).abs() > real(1e-3) {
             return Err(Error::OutOfRange(Input::BaseOrientation));
         }
-        for (i, q) in self.q.iter().enumerate() {
-            if !q.is_finite() {
-                return Err(Error::NotFinite(Input::JointAngle(i)));
-            }
+        if let Some(i) = self.q.iter().position(|q| !q.is_finite()) {
+            return Err(Error::NotFinite(Input::JointAngle(i)));
         }
-        Ok(())
+        Ok(norm)
     }
 }
 
@@ -248,65 +252,21 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     /// A posture that fails [`Posture::validate`] is refused and leaves the
     /// state unchanged.
     pub fn update(&mut self, posture: &Posture<T, N>) -> Result<(), Error> {
-        posture.validate()?;
-        let mut orientation = posture.orientation;
-        orientation.renormalize();
-        self.base_rotation = *orientation.to_rotation_matrix().matrix();
+        let norm = posture.check()?;
+        let unit = UnitQuaternion::new_unchecked(posture.orientation.into_inner() / norm);
+        self.base_rotation = *unit.to_rotation_matrix().matrix();
         self.base_position = posture.position;
         self.forward(&posture.q);
         Ok(())
     }
 
     fn forward(&mut self, q: &SVector<T, N>) {
-        let model = self.model;
-        let identity = Matrix3::identity();
-        let zero = Vector3::zeros();
-        for (i, joint) in model.joints().iter().enumerate() {
-            let (s, c) = q[i].sin_cos();
-            let (rotation, origin, axis) = {
-                let (rp, op) = match joint.parent {
-                    LinkId::Base => (&identity, &zero),
-                    LinkId::Joint(p) => (&self.rotation[p], &self.origin[p]),
-                };
-                match model.axis_kind(i) {
-                    AxisKind::Coordinate { index, negative } if model.is_planar() => {
-                        let s = if negative { -s } else { s };
-                        let (cp, sp) = (rp[(0, 0)], rp[(0, 2)]);
-                        let rotation = rotation_y(cp * c - sp * s, sp * c + cp * s);
-                        let sign = if negative { -T::one() } else { T::one() };
-                        (
-                            rotation,
-                            op + rotate_y(cp, sp, &joint.origin),
-                            Vector3::ith(index, sign),
-                        )
-                    }
-                    AxisKind::Coordinate { index, negative } => {
-                        let (s, a) = (if negative { -s } else { s }, rp.column(index));
-                        let axis = if negative { -a } else { a.into_owned() };
-                        (
-                            rotate_columns(rp, index, s, c),
-                            op + rp * joint.origin,
-                            axis,
-                        )
-                    }
-                    AxisKind::General => (
-                        rp * rotation_about(&joint.axis, s, c),
-                        op + rp * joint.origin,
-                        rp * joint.axis,
-                    ),
-                }
-            };
-            let link = &model.links()[i];
-            let com = if model.is_planar() {
-                rotate_y(rotation[(0, 0)], rotation[(0, 2)], &link.com)
-            } else {
-                rotation * link.com
-            };
-            self.moment[i] = (origin + com) * link.mass;
-            self.rotation[i] = rotation;
-            self.origin[i] = origin;
-            self.axis[i] = axis;
+        if self.model.is_planar() {
+            self.forward_planar(q);
+        } else {
+            self.forward_general(q);
         }
+        let model = self.model;
         let base = model.base();
         let mut total = base.com * base.mass;
         for i in (0..N).rev() {
@@ -317,6 +277,67 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             }
         }
         self.com = total / model.total_mass();
+    }
+
+    /// Every joint about ±y: each link rotation in Σ0 is `R_y(θ)`, composed
+    /// by angle addition; points move in the x–z plane.
+    fn forward_planar(&mut self, q: &SVector<T, N>) {
+        let model = self.model;
+        for (i, joint) in model.joints().iter().enumerate() {
+            let (s, c) = q[i].sin_cos();
+            let sign = match model.axis_kind(i) {
+                AxisKind::Coordinate { negative: true, .. } => -T::one(),
+                _ => T::one(),
+            };
+            let s = s * sign;
+            let ((cp, sp), op) = match joint.parent {
+                LinkId::Base => ((T::one(), T::zero()), Vector3::zeros()),
+                LinkId::Joint(p) => (
+                    (self.rotation[p][(0, 0)], self.rotation[p][(0, 2)]),
+                    self.origin[p],
+                ),
+            };
+            let (ci, si) = (cp * c - sp * s, sp * c + cp * s);
+            let origin = op + rotate_y(cp, sp, &joint.origin);
+            let link = &model.links()[i];
+            self.moment[i] = (origin + rotate_y(ci, si, &link.com)) * link.mass;
+            self.rotation[i] = rotation_y(ci, si);
+            self.origin[i] = origin;
+            self.axis[i] = Vector3::new(T::zero(), sign, T::zero());
+        }
+    }
+
+    fn forward_general(&mut self, q: &SVector<T, N>) {
+        let model = self.model;
+        let identity = Matrix3::identity();
+        let zero = Vector3::zeros();
+        for (i, joint) in model.joints().iter().enumerate() {
+            let (s, c) = q[i].sin_cos();
+            let (rotation, origin, axis) = {
+                let (rp, op) = match joint.parent {
+                    LinkId::Base => (&identity, &zero),
+                    LinkId::Joint(p) => (&self.rotation[p], &self.origin[p]),
+                };
+                let origin = op + rp * joint.origin;
+                match model.axis_kind(i) {
+                    AxisKind::Coordinate { index, negative } => {
+                        let (s, a) = (if negative { -s } else { s }, rp.column(index));
+                        let axis = if negative { -a } else { a.into_owned() };
+                        (rotate_columns(rp, index, s, c), origin, axis)
+                    }
+                    AxisKind::General => (
+                        rp * rotation_about(&joint.axis, s, c),
+                        origin,
+                        rp * joint.axis,
+                    ),
+                }
+            };
+            let link = &model.links()[i];
+            self.moment[i] = (origin + rotation * link.com) * link.mass;
+            self.rotation[i] = rotation;
+            self.origin[i] = origin;
+            self.axis[i] = axis;
+        }
     }
 
     /// The model this state belongs to.
@@ -371,9 +392,14 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     }
 
     /// World position of a point given in a link frame.
+    #[inline]
     pub fn point(&self, link: LinkId, local: &Vector3<T>) -> Option<Vector3<T>> {
         let in_base = match link {
             LinkId::Base => *local,
+            LinkId::Joint(i) if self.model.is_planar() => {
+                let r = self.rotation.get(i)?;
+                self.origin[i] + rotate_y(r[(0, 0)], r[(0, 2)], local)
+            }
             LinkId::Joint(i) => self.origin.get(i)? + self.rotation.get(i)? * local,
         };
         Some(self.base_position + self.base_rotation * in_base)
@@ -412,6 +438,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     ///
     /// Column of joint `j` on the link's chain: `[a_j × (p − o_j); a_j]`;
     /// base block `[[I, −[p − x0]×], [0, I]]`.
+    #[inline]
     pub fn jacobian(&self, link: LinkId, p: &Vector3<T>) -> Option<Jacobian<T, N>> {
         if let LinkId::Joint(i) = link {
             self.rotation.get(i)?;

@@ -8,13 +8,15 @@ use ergo_core::cop::Stance;
 use ergo_core::environment::Environment;
 use ergo_core::identification::{Selection, SescIdentification};
 use ergo_core::kalman::{ComFilter, KalmanSettings};
-use ergo_core::kinematics::{GeneralizedForce, Jacobian, Kinematics, Posture, Wrench};
+use ergo_core::kinematics::{Kinematics, Posture, Wrench};
 use ergo_core::linalg::RankSettings;
 use ergo_core::load::{HandLoads, Tool};
 use ergo_core::model::{BodyModel, Side};
 use ergo_core::overloading::{Overloading, overloading_torques};
 use ergo_core::real;
 use ergo_core::sesc::Sesc;
+use std::hint::black_box;
+
 use nalgebra::{SVector, UnitQuaternion, Vector2, Vector3};
 
 /// The planar model is identified along x and z.
@@ -40,38 +42,31 @@ fn hand_force<T: Real>() -> Wrench<T> {
 }
 
 /// Pinocchio's bundle: FK with all frames, the right hand's Jacobian, CoM,
-/// CoM Jacobian, gravity, and static torques under a right-hand force.
-pub fn bundle<T: Real, const N: usize>(
-    kin: &mut Kinematics<'_, T, N>,
-    p: &Posture<T, N>,
-) -> (
-    Vector3<T>,
-    Jacobian<T, N>,
-    GeneralizedForce<T, N>,
-    GeneralizedForce<T, N>,
-) {
+/// CoM Jacobian, gravity, and static torques under a right-hand force. Each
+/// result is handed to `black_box` where it is made, as a caller would use
+/// it in place.
+pub fn bundle<T: Real, const N: usize>(kin: &mut Kinematics<'_, T, N>, p: &Posture<T, N>) {
     kin.update(p).expect("posture");
     let model = kin.model();
-    let mut frames = Vector3::zeros();
     for side in Side::BOTH {
         if let Ok(h) = kin.hand(side) {
-            frames += h;
+            black_box(h);
         }
-        if let Ok((heel, toe)) = kin.heel_toe(side) {
-            frames += heel + toe;
+        if let Ok(feet) = kin.heel_toe(side) {
+            black_box(feet);
         }
     }
-    let jac = kin.hand_jacobian(Side::Right).expect("hand");
-    let com = kin.com();
-    let jcom = kin.com_jacobian();
+    black_box(kin.hand_jacobian(Side::Right).expect("hand"));
+    black_box(kin.com());
+    black_box(kin.com_jacobian());
     let env = Environment::default();
-    let gravity = kin.gravity(&env);
+    let mut tau = kin.gravity(&env);
+    black_box(&tau);
     let grip = kin.hand(Side::Right).expect("hand");
     let link = model.hand(Side::Right).expect("hand").link;
-    let mut tau = gravity;
     kin.add_wrench(&mut tau, link, &grip, &hand_force(), -T::one())
         .expect("link");
-    (frames + com + jcom.joints.column(0), jac, gravity, tau)
+    black_box(tau);
 }
 
 /// FK and the Jacobians of every contact frame (hands, heels, toes).
