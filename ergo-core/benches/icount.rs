@@ -46,7 +46,7 @@ fn run<T: Real, const N: usize, const P: usize>(
     let mut kin = Kinematics::new(model);
     match kernel {
         "bundle" => {
-            let _ = measure(|| bundle(&mut kin, black_box(&p)));
+            measure(|| bundle(&mut kin, black_box(&p)));
         }
         "fk_all_jacobians" => {
             let _ = measure(|| fk_all_jacobians(&mut kin, black_box(&p)));
