@@ -66,8 +66,6 @@ pub enum Input {
     Measurement,
     /// A point given to the support polygon.
     SupportPoint,
-    /// A tolerance or iteration cap, by name.
-    Setting(&'static str),
 }
 
 impl fmt::Display for Input {
@@ -102,7 +100,6 @@ impl fmt::Display for Input {
             Input::Filter(s) => write!(f, "filter setting `{s}`"),
             Input::Measurement => f.write_str("measurement"),
             Input::SupportPoint => f.write_str("support point"),
-            Input::Setting(s) => write!(f, "setting `{s}`"),
         }
     }
 }

@@ -247,14 +247,9 @@ impl<T: Real, const N: usize, const P: usize> SescIdentification<T, N, P> {
 }
 
 fn set<T: Real, const N: usize>(sesc: &mut Sesc<T, N>, comp: &Component, value: T) {
-    let v: &mut Vector3<T> = match comp.link {
-        LinkId::Base => &mut sesc.base,
-        LinkId::Joint(i) => match sesc.links.get_mut(i) {
-            Some(v) => v,
-            None => return,
-        },
-    };
-    v[comp.axis] = value;
+    if let Some(v) = sesc.vector_mut(comp.link) {
+        v[comp.axis] = value;
+    }
 }
 
 /// Greedy D-optimal choice of `chosen.len()` poses from `candidates`.

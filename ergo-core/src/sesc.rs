@@ -61,7 +61,7 @@ impl<T: Real, const N: usize> Sesc<T, N> {
             links: core::array::from_fn(|i| model.links()[i].com * model.links()[i].mass),
         };
         for (i, joint) in model.joints().iter().enumerate() {
-            *sesc.vector_mut(joint.parent) += joint.origin * model.subtree_mass(i);
+            sesc.add(joint.parent, joint.origin * model.subtree_mass(i));
         }
         sesc.scaled(T::one() / total)
     }
@@ -74,10 +74,18 @@ impl<T: Real, const N: usize> Sesc<T, N> {
         }
     }
 
-    fn vector_mut(&mut self, link: LinkId) -> &mut Vector3<T> {
+    /// The vector of one link, mutably.
+    pub fn vector_mut(&mut self, link: LinkId) -> Option<&mut Vector3<T>> {
         match link {
-            LinkId::Base => &mut self.base,
-            LinkId::Joint(i) => &mut self.links[i],
+            LinkId::Base => Some(&mut self.base),
+            LinkId::Joint(i) => self.links.get_mut(i),
+        }
+    }
+
+    /// Adds `v` to the vector of `link` (a link of the model Φ was made for).
+    fn add(&mut self, link: LinkId, v: Vector3<T>) {
+        if let Some(phi) = self.vector_mut(link) {
+            *phi += v;
         }
     }
 
@@ -130,9 +138,9 @@ impl<T: Real, const N: usize> Sesc<T, N> {
         let m_e = tool.mass();
         let mut out = self.scaled(total / (total + m_e));
         let share = m_e / (total + m_e);
-        *out.vector_mut(hand.link) += (hand.grip + tool.com()) * share;
+        out.add(hand.link, (hand.grip + tool.com()) * share);
         for j in model.chain(hand.link) {
-            *out.vector_mut(model.joints()[j].parent) += model.joints()[j].origin * share;
+            out.add(model.joints()[j].parent, model.joints()[j].origin * share);
         }
         Ok(out)
     }

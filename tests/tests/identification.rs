@@ -52,11 +52,7 @@ fn perturbed<const N: usize, const P: usize>(
 ) -> Sesc<f64, N> {
     let mut truth = Sesc::from_model(model);
     for c in sel.components() {
-        let v = match c.link {
-            ergo_core::model::LinkId::Base => &mut truth.base,
-            ergo_core::model::LinkId::Joint(i) => &mut truth.links[i],
-        };
-        v[c.axis] += rng.uniform(-0.02, 0.02);
+        truth.vector_mut(c.link).expect("link")[c.axis] += rng.uniform(-0.02, 0.02);
     }
     truth
 }
