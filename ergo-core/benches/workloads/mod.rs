@@ -48,22 +48,24 @@ fn hand_force<T: Real>() -> Wrench<T> {
 pub fn bundle<T: Real, const N: usize>(kin: &mut Kinematics<'_, T, N>, p: &Posture<T, N>) {
     kin.update(p).expect("posture");
     let model = kin.model();
+    // Every contact frame once, like Pinocchio's updateFramePlacements.
+    let grip = kin.hand(Side::Right).expect("hand");
+    black_box(grip);
+    if let Ok(left) = kin.hand(Side::Left) {
+        black_box(left);
+    }
     for side in Side::BOTH {
-        if let Ok(h) = kin.hand(side) {
-            black_box(h);
-        }
         if let Ok(feet) = kin.heel_toe(side) {
             black_box(feet);
         }
     }
-    black_box(kin.hand_jacobian(Side::Right).expect("hand"));
+    let link = model.hand(Side::Right).expect("hand").link;
+    black_box(kin.jacobian(link, &grip).expect("hand"));
     black_box(kin.com());
     black_box(kin.com_jacobian());
     let env = Environment::default();
     let mut tau = kin.gravity(&env);
     black_box(&tau);
-    let grip = kin.hand(Side::Right).expect("hand");
-    let link = model.hand(Side::Right).expect("hand").link;
     kin.add_wrench(&mut tau, link, &grip, &hand_force(), -T::one())
         .expect("link");
     black_box(tau);
