@@ -66,6 +66,22 @@ pub enum Input {
     Measurement,
     /// A point given to the support polygon.
     SupportPoint,
+    /// A Jacobian given to a manipulability kernel.
+    Jacobian,
+    /// A task direction (must be finite and non-zero).
+    TaskDirection,
+    /// A fatigue parameter of joint `i`, by name.
+    Fatigue(&'static str, usize),
+    /// A joint torque of joint `i`.
+    Torque(usize),
+    /// A time step or duration.
+    Duration,
+    /// A calibration pair (torque, endurance time), by index.
+    Calibration(usize),
+    /// A muscle parameter of muscle `i`, by name.
+    Muscle(&'static str, usize),
+    /// A muscle activation.
+    Activation(usize),
 }
 
 impl fmt::Display for Input {
@@ -100,6 +116,14 @@ impl fmt::Display for Input {
             Input::Filter(s) => write!(f, "filter setting `{s}`"),
             Input::Measurement => f.write_str("measurement"),
             Input::SupportPoint => f.write_str("support point"),
+            Input::Jacobian => f.write_str("Jacobian"),
+            Input::TaskDirection => f.write_str("task direction"),
+            Input::Fatigue(s, i) => write!(f, "fatigue `{s}` of joint {i}"),
+            Input::Torque(i) => write!(f, "torque of joint {i}"),
+            Input::Duration => f.write_str("duration"),
+            Input::Calibration(i) => write!(f, "calibration pair {i}"),
+            Input::Muscle(s, i) => write!(f, "`{s}` of muscle {i}"),
+            Input::Activation(i) => write!(f, "activation of muscle {i}"),
         }
     }
 }

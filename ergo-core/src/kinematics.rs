@@ -538,6 +538,24 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         Some(())
     }
 
+    /// The joint torques of peternel2021 eq. 6, `τ = Jᵀ(q) f + g(q)`: gravity
+    /// plus the torques that produce the endpoint force `f` (world axes, the
+    /// force the hand on `side` exerts on the environment) at the grip.
+    pub fn hand_force_torques(
+        &self,
+        env: &Environment<T>,
+        side: Side,
+        f: &Vector3<T>,
+    ) -> Result<SVector<T, N>, Error> {
+        finite_all(f, Input::HandForce)?;
+        let link = self.model.hand(side)?.link;
+        let grip = self.hand(side)?;
+        let mut out = self.gravity(env);
+        self.add_wrench(&mut out, link, &grip, &Wrench::force(*f), T::one())
+            .ok_or(Error::MissingHand(side))?;
+        Ok(out.joints)
+    }
+
     /// Static joint torques under gravity and the contact wrenches `(link,
     /// point, wrench)` that the environment applies to the body:
     /// `S^T Γ = G(q) − Σ J_iᵀ w_i` (kim2021 eq. 5 with ϑ = ϑ̇ = 0).

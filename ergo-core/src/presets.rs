@@ -12,6 +12,9 @@
 //! - [`whole_body`]: a 23-joint 3D model: both legs (hip 3 DoF, knee,
 //!   ankle 2 DoF), a 3-DoF lumbar joint, both arms (shoulder 3 DoF, elbow),
 //!   two hands, two feet.
+//! - [`arm`]: one arm of the whole body on its own (shoulder 3 DoF, elbow),
+//!   with Σ0 at the shoulder joint centre: the arm of kim2021 §3.1 and of
+//!   peternel2021 eq. 6.
 
 use nalgebra::Vector3;
 
@@ -479,6 +482,80 @@ pub mod whole_body {
             links,
             hands: [hand(l, LEFT_ARM + 3), hand(r, RIGHT_ARM + 3)],
             feet: [foot(l, LEFT_LEG), foot(r, RIGHT_LEG)],
+        })
+    }
+}
+
+/// One arm on its own: Σ0 at the shoulder joint centre, parallel to the
+/// trunk; shoulder flexion, abduction, internal rotation, elbow flexion
+/// (the whole-body arm's axes and signs). The base link is massless.
+pub mod arm {
+    use super::*;
+
+    /// Number of joints.
+    pub const JOINTS: usize = 4;
+    /// Shoulder flexion (axis −y).
+    pub const FLEXION: usize = 0;
+    /// Shoulder abduction (axis −x on the right, +x on the left).
+    pub const ABDUCTION: usize = 1;
+    /// Shoulder internal rotation (axis +z on the right, −z on the left).
+    pub const ROTATION: usize = 2;
+    /// Elbow flexion (axis −y).
+    pub const ELBOW: usize = 3;
+
+    /// Builds the arm on `side`.
+    pub fn model<T: Real>(a: &Anthropometry<T>, side: Side) -> Result<BodyModel<T, JOINTS>, Error> {
+        let n = Neutral::new(a, false)?;
+        let at = n.shoulder(side);
+        let rel = |p: PointMass<T>| (p.0, p.1 - at);
+        let sg = side.sign::<f64>();
+        let none: &[PointMass<T>] = &[];
+        let upper = [rel(n.upper_arm(side))];
+        let fore = [rel(n.forearm(side)), rel(n.hand(side))];
+        let (joints, links) = tree([
+            Entry {
+                name: "shoulder_flexion",
+                parent: LinkId::Base,
+                at: Vector3::zeros(),
+                axis: axis(0.0, -1.0, 0.0),
+                masses: none,
+            },
+            Entry {
+                name: "shoulder_abduction",
+                parent: LinkId::Joint(FLEXION),
+                at: Vector3::zeros(),
+                axis: axis(sg, 0.0, 0.0),
+                masses: none,
+            },
+            Entry {
+                name: "shoulder_rotation",
+                parent: LinkId::Joint(ABDUCTION),
+                at: Vector3::zeros(),
+                axis: axis(0.0, 0.0, -sg),
+                masses: &upper,
+            },
+            Entry {
+                name: "elbow",
+                parent: LinkId::Joint(ROTATION),
+                at: n.elbow(side) - at,
+                axis: axis(0.0, -1.0, 0.0),
+                masses: &fore,
+            },
+        ]);
+        let mut hands = [None; 2];
+        hands[side.index()] = Some(Hand {
+            link: LinkId::Joint(ELBOW),
+            grip: n.grip(side) - n.elbow(side),
+        });
+        BodyModel::new(ModelParts {
+            base: Link {
+                mass: T::zero(),
+                com: Vector3::zeros(),
+            },
+            joints,
+            links,
+            hands,
+            feet: [None; 2],
         })
     }
 }

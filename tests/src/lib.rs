@@ -8,7 +8,7 @@ pub mod subject {
     use ergo_core::Error;
     use ergo_core::anthropometry::{Anthropometry, Sex};
     use ergo_core::model::{BodyModel, Side};
-    use ergo_core::presets::{sagittal, whole_body};
+    use ergo_core::presets::{arm, sagittal, whole_body};
 
     /// Body mass (kg).
     pub const MASS: f64 = 75.0;
@@ -23,6 +23,11 @@ pub mod subject {
     /// The sagittal preset, right hand.
     pub fn sagittal<T: ergo_core::Real>() -> Result<BodyModel<T, { sagittal::JOINTS }>, Error> {
         sagittal::model(&anthropometry()?, Side::Right)
+    }
+
+    /// The right arm preset.
+    pub fn arm<T: ergo_core::Real>() -> Result<BodyModel<T, { arm::JOINTS }>, Error> {
+        arm::model(&anthropometry()?, Side::Right)
     }
 
     /// The whole-body preset.

@@ -71,5 +71,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     write("sagittal", export("sagittal", &subject::sagittal()?))?;
     write("whole_body", export("whole_body", &subject::whole_body()?))?;
+    write("arm", export("arm", &subject::arm()?))?;
     Ok(())
 }
