@@ -1,0 +1,193 @@
+//! Invariants of the capacity kernels (proptest).
+
+use ergo_core::fatigue::{FULL_FATIGUE, Fatigue, FatigueParams, calibrate};
+use ergo_core::manipulability::Manipulability;
+use ergo_core::{Error, Input};
+use nalgebra::{SMatrix, SVector};
+use proptest::prelude::*;
+
+fn matrix<const R: usize, const C: usize>() -> impl Strategy<Value = SMatrix<f64, R, C>> {
+    prop::collection::vec(-1.0..1.0f64, R * C).prop_map(|v| SMatrix::from_iterator(v))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn ellipsoid_axes_are_orthonormal_and_reciprocal(j in matrix::<6, 7>(), k in matrix::<3, 4>()) {
+        check_ellipsoids(&j)?;
+        check_ellipsoids(&k)?;
+    }
+
+    #[test]
+    fn scalar_manipulability_is_the_root_of_det_j_jt(j in matrix::<6, 7>(), k in matrix::<3, 4>()) {
+        let m = Manipulability::of(&j).expect("svd");
+        let det = (j * j.transpose()).determinant().max(0.0);
+        prop_assert!((m.scalar() - det.sqrt()).abs() <= 1e-9 * (1.0 + det.sqrt()));
+        let m = Manipulability::of(&k).expect("svd");
+        let det = (k * k.transpose()).determinant().max(0.0);
+        prop_assert!((m.scalar() - det.sqrt()).abs() <= 1e-9 * (1.0 + det.sqrt()));
+        prop_assert!((m.scalar() - m.singular_values().iter().product::<f64>()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn singular_postures_give_zero_not_nan(j in matrix::<3, 4>(), keep in 0usize..3) {
+        // Make row `keep` a combination of the others: rank 2.
+        let mut j = j;
+        let (a, b) = ((keep + 1) % 3, (keep + 2) % 3);
+        let row = j.row(a) * 0.3 - j.row(b) * 1.7;
+        j.set_row(keep, &row);
+        let m = Manipulability::of(&j).expect("svd");
+        prop_assert!(m.scalar().abs() < 1e-9);
+        let lost = m.axes().column(2).into_owned();
+        prop_assert!(m.velocity_radius(&lost).expect("radius") < 1e-6);
+        prop_assert!(m.force_radius(&lost).expect("radius") > 1e6);
+        prop_assert!(!m.force_semi_axes().iter().any(|x| x.is_nan()));
+    }
+
+    #[test]
+    fn fatigue_stays_in_unit_interval(u0 in 0.0..=1.0f64, torque in prop::collection::vec(-200.0..200.0f64, 20), dt in 0.0..1e4f64, lambda in 1.0..1e4f64, th in 0.0..50.0f64) {
+        let params = FatigueParams::new(SVector::repeat(lambda), SVector::repeat(th)).expect("params");
+        let mut f = Fatigue::<f64, 20>::new(SVector::repeat(u0)).expect("state");
+        for _ in 0..5 {
+            f.step(&params, &SVector::from_iterator(torque.iter().copied()), dt).expect("step");
+            prop_assert!(f.u().iter().all(|u| (0.0..=1.0).contains(u)));
+        }
+    }
+
+    #[test]
+    fn exact_steps_compose_to_the_closed_form(u0 in 0.0..0.9f64, tau in 1.0..100.0f64, lambda in 10.0..1e4f64, steps in 1usize..50, dt in 0.01..20.0f64) {
+        let params = FatigueParams::new(SVector::from([lambda, lambda]), SVector::from([0.5, 1e9])).expect("params");
+        let mut f = Fatigue::<f64, 2>::new(SVector::from([u0, u0])).expect("state");
+        for _ in 0..steps {
+            f.step(&params, &SVector::from([tau, tau]), dt).expect("step");
+        }
+        let t = steps as f64 * dt;
+        let working = 1.0 - (1.0 - u0) * (-tau * t / lambda).exp();
+        let recovering = u0 * (-0.5 * t / lambda).exp();
+        prop_assert!((f.u()[0] - working).abs() < 1e-12);
+        prop_assert!((f.u()[1] - recovering).abs() < 1e-12);
+    }
+
+    #[test]
+    fn endurance_time_inverts_the_ode(u0 in 0.0..0.5f64, u_end in 0.6..0.99f64, tau in 1.0..100.0f64, lambda in 10.0..1e4f64) {
+        let params = FatigueParams::new(SVector::from([lambda]), SVector::from([0.5])).expect("params");
+        let t = params.endurance(0, tau, u0, u_end).expect("T");
+        let mut f = Fatigue::<f64, 1>::new(SVector::from([u0])).expect("state");
+        f.step(&params, &SVector::from([tau]), t).expect("step");
+        prop_assert!((f.u()[0] - u_end).abs() < 1e-9);
+    }
+}
+
+fn check_ellipsoids<const R: usize, const C: usize>(
+    j: &SMatrix<f64, R, C>,
+) -> Result<(), TestCaseError> {
+    let m = Manipulability::of(j).expect("svd");
+    let u = m.axes();
+    prop_assert!((u.transpose() * u - SMatrix::<f64, R, R>::identity()).norm() < 1e-10);
+    let sigma = m.singular_values();
+    prop_assert!(sigma.iter().zip(sigma.iter().skip(1)).all(|(a, b)| a >= b));
+    // U Σ² Uᵀ = J Jᵀ.
+    let jjt = u * SMatrix::<f64, R, R>::from_diagonal(&sigma.map(|s| s * s)) * u.transpose();
+    prop_assert!((jjt - j * j.transpose()).norm() < 1e-10);
+    let force = m.force_semi_axes();
+    for i in 0..R {
+        let axis = u.column(i).into_owned();
+        if sigma[i] > 1e-6 {
+            prop_assert!(
+                (m.velocity_radius(&axis).expect("radius") - sigma[i]).abs()
+                    < 1e-9 * (1.0 + sigma[i])
+            );
+            prop_assert!((m.force_radius(&axis).expect("radius") * sigma[i] - 1.0).abs() < 1e-9);
+            prop_assert!((force[i] * sigma[i] - 1.0).abs() < 1e-12);
+        }
+    }
+    Ok(())
+}
+
+/// Varying torque: the exact piecewise-constant step converges to a fine
+/// explicit-Euler integration of eq. 7.
+#[test]
+fn exact_steps_match_fine_euler_for_varying_torque() {
+    let params =
+        FatigueParams::new(SVector::from([300.0f64]), SVector::from([5.0])).expect("params");
+    let torque = |t: f64| 12.0 * (0.2 * t).sin().abs() + 2.0 * (1.3 * t).cos();
+    let (dt, steps) = (0.05, 2400); // 120 s
+    let mut exact = Fatigue::<f64, 1>::rested();
+    let mut euler = 0.0f64;
+    let sub = 100;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        exact
+            .step(&params, &SVector::from([torque(t)]), dt)
+            .expect("step");
+        for s in 0..sub {
+            let tau = torque(t + s as f64 * dt / sub as f64).abs();
+            let du = if tau >= 5.0 {
+                (1.0 - euler) * tau / 300.0
+            } else {
+                -euler * 0.5 / 300.0
+            };
+            euler += du * dt / sub as f64;
+        }
+    }
+    assert!(
+        (exact.u()[0] - euler).abs() < 1e-5,
+        "exact {} vs Euler {euler}",
+        exact.u()[0]
+    );
+    assert!(
+        exact.u()[0] > 0.5,
+        "the test exercises fatigue: u = {}",
+        exact.u()[0]
+    );
+}
+
+#[test]
+fn calibration_and_bad_input() {
+    let lambda = calibrate(&[(10.0f64, 100.0), (20.0, 45.0)]).expect("λ");
+    let expected = (10.0 * 100.0 + 20.0 * 45.0) / 2.0 / -(1.0f64 - FULL_FATIGUE).ln();
+    assert!((lambda - expected).abs() < 1e-12);
+    assert_eq!(
+        calibrate(&[(10.0f64, -1.0)]).err(),
+        Some(Error::NotPositive(Input::Calibration(0)))
+    );
+    assert_eq!(
+        FatigueParams::new(SVector::from([1.0f64, 0.0]), SVector::zeros()).err(),
+        Some(Error::NotPositive(Input::Fatigue("capacity", 1)))
+    );
+    assert_eq!(
+        FatigueParams::new(SVector::from([1.0f64]), SVector::from([-1.0])).err(),
+        Some(Error::Negative(Input::Fatigue("threshold", 0)))
+    );
+    assert_eq!(
+        Fatigue::<f64, 1>::new(SVector::from([1.5])).err(),
+        Some(Error::OutOfRange(Input::Fatigue("u", 0)))
+    );
+    let params =
+        FatigueParams::new(SVector::from([10.0f64]), SVector::from([1.0])).expect("params");
+    let mut f = Fatigue::<f64, 1>::rested();
+    assert_eq!(
+        f.step(&params, &SVector::from([f64::NAN]), 1.0).err(),
+        Some(Error::NotFinite(Input::Torque(0)))
+    );
+    assert_eq!(
+        f.step(&params, &SVector::from([1.0]), -1.0).err(),
+        Some(Error::Negative(Input::Duration))
+    );
+    assert_eq!(
+        params.endurance(0, 0.5, 0.0, 0.9).expect("T"),
+        f64::INFINITY,
+        "relaxed joints never tire"
+    );
+    let j = SMatrix::<f64, 3, 4>::from_element(f64::NAN);
+    assert_eq!(
+        Manipulability::of(&j).err(),
+        Some(Error::NotFinite(Input::Jacobian))
+    );
+    let m = Manipulability::of(&SMatrix::<f64, 3, 4>::identity()).expect("svd");
+    assert_eq!(
+        m.velocity_radius(&SVector::zeros()).err(),
+        Some(Error::NotPositive(Input::TaskDirection))
+    );
+}
