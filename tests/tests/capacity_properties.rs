@@ -7,7 +7,7 @@ use nalgebra::{SMatrix, SVector};
 use proptest::prelude::*;
 
 fn matrix<const R: usize, const C: usize>() -> impl Strategy<Value = SMatrix<f64, R, C>> {
-    prop::collection::vec(-1.0..1.0f64, R * C).prop_map(|v| SMatrix::from_iterator(v))
+    prop::collection::vec(-1.0..1.0f64, R * C).prop_map(SMatrix::from_iterator)
 }
 
 proptest! {
@@ -105,42 +105,40 @@ fn check_ellipsoids<const R: usize, const C: usize>(
     Ok(())
 }
 
-/// Varying torque: the exact piecewise-constant step converges to a fine
-/// explicit-Euler integration of eq. 7.
+/// Varying torque: exact piecewise-constant steps converge, as the step
+/// shrinks, to a fine explicit-Euler integration of eq. 7 with the true torque.
 #[test]
-fn exact_steps_match_fine_euler_for_varying_torque() {
+fn exact_steps_converge_to_fine_euler_for_varying_torque() {
     let params =
         FatigueParams::new(SVector::from([300.0f64]), SVector::from([5.0])).expect("params");
     let torque = |t: f64| 12.0 * (0.2 * t).sin().abs() + 2.0 * (1.3 * t).cos();
-    let (dt, steps) = (0.05, 2400); // 120 s
-    let mut exact = Fatigue::<f64, 1>::rested();
+    let horizon = 120.0;
+    let fine = 1e-4;
     let mut euler = 0.0f64;
-    let sub = 100;
-    for k in 0..steps {
-        let t = k as f64 * dt;
-        exact
-            .step(&params, &SVector::from([torque(t)]), dt)
-            .expect("step");
-        for s in 0..sub {
-            let tau = torque(t + s as f64 * dt / sub as f64).abs();
-            let du = if tau >= 5.0 {
-                (1.0 - euler) * tau / 300.0
-            } else {
-                -euler * 0.5 / 300.0
-            };
-            euler += du * dt / sub as f64;
-        }
+    for k in 0..(horizon / fine) as usize {
+        let tau = torque(k as f64 * fine).abs();
+        let du = if tau >= 5.0 {
+            (1.0 - euler) * tau / 300.0
+        } else {
+            -euler * 0.5 / 300.0
+        };
+        euler += du * fine;
     }
+    let exact = |dt: f64| {
+        let mut f = Fatigue::<f64, 1>::rested();
+        for k in 0..(horizon / dt).round() as usize {
+            f.step(&params, &SVector::from([torque(k as f64 * dt)]), dt)
+                .expect("step");
+        }
+        f.u()[0]
+    };
+    let (coarse, finer) = ((exact(0.1) - euler).abs(), (exact(0.01) - euler).abs());
     assert!(
-        (exact.u()[0] - euler).abs() < 1e-5,
-        "exact {} vs Euler {euler}",
-        exact.u()[0]
+        finer < coarse / 5.0,
+        "error {finer} at 0.01 s vs {coarse} at 0.1 s"
     );
-    assert!(
-        exact.u()[0] > 0.5,
-        "the test exercises fatigue: u = {}",
-        exact.u()[0]
-    );
+    assert!(finer < 1e-3, "error {finer}");
+    assert!(euler > 0.5, "the test exercises fatigue: u = {euler}");
 }
 
 #[test]
@@ -175,9 +173,9 @@ fn calibration_and_bad_input() {
         f.step(&params, &SVector::from([1.0]), -1.0).err(),
         Some(Error::Negative(Input::Duration))
     );
-    assert_eq!(
-        params.endurance(0, 0.5, 0.0, 0.9).expect("T"),
-        f64::INFINITY,
+    let relaxed = params.endurance(0, 0.5, 0.0, 0.9).expect("T");
+    assert!(
+        relaxed.is_infinite() && relaxed > 0.0,
         "relaxed joints never tire"
     );
     let j = SMatrix::<f64, 3, 4>::from_element(f64::NAN);
