@@ -173,6 +173,9 @@ pub enum Error {
     NotConverged,
     /// The support points span no area (fewer than three non-collinear points).
     DegenerateSupport,
+    /// A matrix is singular where an inverse is needed (e.g. the arm's
+    /// Jacobian at a straight elbow).
+    Singular(Input),
 }
 
 impl fmt::Display for Error {
@@ -196,6 +199,7 @@ impl fmt::Display for Error {
             Error::Capacity { capacity } => write!(f, "more than {capacity} items"),
             Error::NotConverged => f.write_str("decomposition did not converge"),
             Error::DegenerateSupport => f.write_str("support polygon has no area"),
+            Error::Singular(i) => write!(f, "{i} is singular"),
         }
     }
 }

@@ -216,6 +216,8 @@ pub struct Kinematics<'m, T, const N: usize> {
     moment: [Vector3<T>; N],
     /// Whole-body CoM in Σ0.
     com: Vector3<T>,
+    /// The joint angles of the last update.
+    q: SVector<T, N>,
 }
 
 impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
@@ -239,6 +241,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             axis: [Vector3::zeros(); N],
             moment: [Vector3::zeros(); N],
             com: Vector3::zeros(),
+            q: SVector::zeros(),
         };
         kin.forward(&SVector::zeros());
         kin
@@ -256,6 +259,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let unit = UnitQuaternion::new_unchecked(posture.orientation.into_inner() / norm);
         self.base_rotation = *unit.to_rotation_matrix().matrix();
         self.base_position = posture.position;
+        self.q = posture.q;
         self.forward(&posture.q);
         Ok(())
     }
@@ -343,6 +347,11 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     /// The model this state belongs to.
     pub fn model(&self) -> &'m BodyModel<T, N> {
         self.model
+    }
+
+    /// The joint angles of the posture.
+    pub fn q(&self) -> &SVector<T, N> {
+        &self.q
     }
 
     /// Position `x0` of the base.

@@ -74,11 +74,13 @@ pub mod linalg;
 pub mod load;
 pub mod manipulability;
 pub mod model;
+pub mod muscle;
 pub mod overloading;
 pub mod polygon;
 pub mod presets;
 mod real;
 pub mod sesc;
+pub mod workspace;
 
 pub use error::{Error, Input};
 pub use real::{Real, real};

@@ -137,7 +137,7 @@ impl<T: Real, const P: usize> LeastSquares<T, P> {
 
 /// Singular values of a square matrix by one-sided (Hestenes) Jacobi: plane
 /// rotations orthogonalise the columns until every pair is orthogonal to
-/// within ε (columns below ε‖A‖_F count as zero); the singular values are
+/// within P·ε (columns below that times ‖A‖_F count as zero); the singular values are
 /// then the column norms. Unordered.
 ///
 /// Fails with [`Error::NotConverged`] after `max_sweeps` sweeps, and on
@@ -150,7 +150,8 @@ pub fn singular_values<T: Real, const P: usize>(
         return Err(Error::NotConverged);
     }
     let mut a = *a;
-    let eps = T::default_epsilon();
+    // Orthogonality to within the rounding of a P-term dot product.
+    let eps = T::default_epsilon() * nalgebra::convert::<f64, T>(P.max(2) as f64);
     // Columns below ε‖A‖ are numerically zero: rotating them only stirs rounding noise.
     let negligible = a.norm_squared() * eps * eps;
     for _ in 0..max_sweeps {
@@ -241,8 +242,9 @@ pub struct LeftSvd<T, const R: usize> {
 
 /// [`LeftSvd`] by one-sided Jacobi on the rows: plane rotations `G` turn
 /// pairs of rows of `B` (starting from `A`) until all rows are orthogonal to
-/// within ε, accumulating `U ← U G` so that `U B = A` throughout; then
-/// `σ_i = ‖B_i‖`. Rows below ε‖A‖_F count as zero. Relative accuracy is
+/// within C·ε (the rounding of a C-term dot product), accumulating
+/// `U ← U G` so that `U B = A` throughout; then `σ_i = ‖B_i‖`. Rows below
+/// C·ε‖A‖_F count as zero. Relative accuracy is
 /// high even for tiny singular values, and the cost is O(sweeps · R² C).
 ///
 /// Fails with [`Error::NotConverged`] after `max_sweeps` sweeps or on
@@ -256,7 +258,9 @@ pub fn left_svd<T: Real, const R: usize, const C: usize>(
     }
     let mut b = *a;
     let mut u = SMatrix::<T, R, R>::identity();
-    let eps = T::default_epsilon();
+    // A dot product of C terms carries rounding of about C ε: orthogonality
+    // can only be asked to that level.
+    let eps = T::default_epsilon() * nalgebra::convert::<f64, T>(C.max(2) as f64);
     let negligible = a.norm_squared() * eps * eps;
     let mut converged = false;
     for _ in 0..max_sweeps {

@@ -5,6 +5,11 @@
   from Pinocchio on the right-arm preset (tests/data/models/arm.json, written
   by `cargo run -p ergo-tests --bin export-models`), for random postures and
   endpoint forces.
+- Muscular manipulability (kim2021 eq. 16-18) of the ten-muscle arm
+  (tests/data/models/arm_muscles.json): numpy fits each moment arm's
+  quadratic to the raw MoBL samples itself (np.polyfit), builds J_m, the
+  fibre lengths and F_hill, J^+T with numpy's pinv, K, and its eigenvalues
+  with numpy's eigh.
 - Manipulability from numpy: SVD of the positional (3x4) and full (6x4) arm
   Jacobians and of random 6x7 matrices; w = sqrt(det(J J^T)); the radii of
   the velocity and force ellipsoids along random unit directions,
@@ -51,6 +56,40 @@ def svd_record(j, rng):
     return rec
 
 
+def muscle_model():
+    data = json.loads((ROOT / "data" / "models" / "arm_muscles.json").read_text())
+    fits = []
+    for m in data["muscles"]:
+        coeffs = []
+        for samples in m["samples"]:
+            if samples:
+                deg, mm = np.array(samples).T
+                coeffs.append(np.polyfit(np.radians(deg), mm / 1000.0, 2)[::-1])  # c0, c1, c2
+            else:
+                coeffs.append(np.zeros(3))
+        fits.append(coeffs)
+    return data, fits
+
+
+def muscular(j3, q, data, fits):
+    ref = np.array(data["reference"])
+    gamma = data["width"]
+    rows, hill = [], []
+    for m, coeffs in zip(data["muscles"], fits):
+        r = [c[0] + c[1] * x + c[2] * x * x for c, x in zip(coeffs, q)]
+        integral = lambda c, a, b: sum(c[k] * (b ** (k + 1) - a ** (k + 1)) / (k + 1) for k in range(3))
+        dl = -sum(integral(c, a, b) for c, a, b in zip(coeffs, ref, q))
+        phi = np.radians(m["pennation_deg"])
+        l = 1.0 + dl / (m["optimal_length"] * np.cos(phi))
+        rows.append(r)
+        hill.append(m["max_force"] * np.exp(-((l - 1.0) ** 2) / gamma) * np.cos(phi))
+    jm = np.array(rows)
+    a = np.linalg.pinv(j3).T @ jm.T @ np.diag(hill)
+    k = a @ a.T
+    lam = np.linalg.eigh(k)[0][::-1]
+    return {"k": [[float(x) for x in row] for row in k], "eigenvalues": [float(x) for x in lam], "ratio": float(lam[2] / lam[0])}
+
+
 def main():
     rng = np.random.default_rng(SEED)
     m = load_model("arm")
@@ -58,6 +97,7 @@ def main():
     data = model.createData()
     hand = model.getFrameId("hand_right")
     identity = np.array([0.0, 0.0, 0.0, 1.0])
+    data_m, fits = muscle_model()
     postures = []
     lo = np.radians([-30.0, 0.0, -60.0, 10.0])
     hi = np.radians([150.0, 120.0, 60.0, 140.0])
@@ -80,6 +120,7 @@ def main():
                 "torque": [float(x) for x in tau],
                 "positional": svd_record(j[:3], rng),
                 "full": svd_record(j, rng),
+                "muscular": muscular(j[:3], q, data_m, fits),
             }
         )
     matrices = [svd_record(rng.normal(scale=0.5, size=(6, 7)), rng) for _ in range(MATRICES)]

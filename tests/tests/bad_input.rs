@@ -338,3 +338,59 @@ proptest! {
         let _ = SupportPolygon::<f64>::hull(&pts[..pts.len().min(8)]);
     }
 }
+
+mod capacity {
+    use super::float;
+    use ergo_core::fatigue::{Fatigue, FatigueParams, calibrate};
+    use ergo_core::kinematics::{Kinematics, Posture};
+    use ergo_core::manipulability::Manipulability;
+    use ergo_core::model::Side;
+    use ergo_core::muscle::{ArmMuscles, muscular_manipulability};
+    use ergo_core::workspace::{ArmRange, CapacityMap, scan};
+    use ergo_tests::subject;
+    use nalgebra::{SMatrix, SVector};
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        #[test]
+        fn arbitrary_floats_never_panic(v in prop::collection::vec(float(), 42), q in prop::array::uniform4(float())) {
+            let j = SMatrix::<f64, 6, 7>::from_iterator(v.iter().copied());
+            if let Ok(m) = Manipulability::of(&j) {
+                let d = SVector::<f64, 6>::from_iterator(v.iter().copied().skip(30));
+                let _ = m.velocity_radius(&d);
+                let _ = m.force_radius(&d);
+                let _ = m.force_semi_axes();
+                let _ = m.scalar();
+            }
+            let model = subject::arm::<f64>().expect("model");
+            let mut muscles = ArmMuscles::mobl().expect("muscles");
+            muscles.muscles[(v[0].abs() as usize) % 10].max_force = v[1];
+            muscles.reference[2] = v[2];
+            if let Ok(kin) = Kinematics::compute(&model, &Posture::new(nalgebra::Vector3::zeros(), SVector::from(q))) {
+                let _ = muscular_manipulability(&kin, Side::Right, [0, 1, 2, 3], &muscles);
+                let _ = muscles.forces(&SVector::from(q), &SVector::from_iterator(v.iter().copied().skip(10)));
+                let _ = kin.hand_force_torques(&ergo_core::environment::Environment::default(), Side::Right, &nalgebra::Vector3::new(v[3], v[4], v[5]));
+            }
+            let mut kin = Kinematics::new(&model);
+            let mut range = ArmRange::sampled();
+            range.lower[0] = v[6];
+            range.upper[3] = v[7];
+            let grid = [2, 2, 2, 2 + (v[8].abs() as usize % 3)];
+            let mut table = vec![0.0; grid.iter().product()];
+            if let Ok(s) = scan(&mut kin, &Posture::zero(), Side::Right, [0, 1, 2, 3], &muscles, &range, &grid, &mut table)
+                && let Ok(map) = CapacityMap::new(&table, range, grid, s.max) {
+                let _ = map.normalized(&SVector::from(q));
+            }
+            let caps = SVector::<f64, 4>::from_iterator(v.iter().copied().skip(12));
+            let ths = SVector::<f64, 4>::from_iterator(v.iter().copied().skip(16));
+            if let Ok(p) = FatigueParams::with_recovery(caps, ths, v[20]) {
+                let mut f = Fatigue::<f64, 4>::rested();
+                let _ = f.step(&p, &SVector::from(q), v[21]);
+                let _ = p.endurance((v[22].abs() as usize) % 5, v[23], v[24], v[25]);
+            }
+            let _ = calibrate(&[(v[26], v[27]), (v[28], v[29])]);
+        }
+    }
+}

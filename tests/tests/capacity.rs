@@ -1,13 +1,16 @@
 //! Capacity kernels against independent references (`tests/data/capacity/`,
 //! written by `tests/refgen/capacity_ref.py`): the arm's Jacobian and the
 //! joint torques of peternel2021 eq. 6 against Pinocchio, manipulability
-//! against numpy's SVD and inverse; f64 ≤ 1e-9, f32 ≤ 1e-4 (norm-wise).
+//! against numpy's SVD and inverse, the muscular manipulability K of kim2021
+//! eq. 18 against numpy's own fit, pinv and eigh; f64 ≤ 1e-9, f32 ≤ 1e-4
+//! (norm-wise).
 
 use ergo_core::Real;
 use ergo_core::environment::Environment;
 use ergo_core::kinematics::{Kinematics, Posture};
 use ergo_core::manipulability::Manipulability;
 use ergo_core::model::{BodyModel, Side};
+use ergo_core::muscle::{ArmMuscles, muscular_manipulability};
 use ergo_tests::oracle::{assert_close, f64_of, load, vec3};
 use ergo_tests::subject;
 use nalgebra::{SMatrix, SVector, Vector3};
@@ -25,6 +28,13 @@ struct SvdRecord {
 }
 
 #[derive(Deserialize)]
+struct MuscularRecord {
+    k: Vec<Vec<f64>>,
+    eigenvalues: Vec<f64>,
+    ratio: f64,
+}
+
+#[derive(Deserialize)]
 struct ArmPosture {
     q: Vec<f64>,
     hand: [f64; 3],
@@ -33,6 +43,7 @@ struct ArmPosture {
     torque: Vec<f64>,
     positional: SvdRecord,
     full: SvdRecord,
+    muscular: MuscularRecord,
 }
 
 #[derive(Deserialize)]
@@ -91,6 +102,7 @@ fn check<T: Real>(model: &BodyModel<T, 4>, tol: f64) {
     let data: CapacityFile = load("capacity/arm.json");
     let env = Environment::new(ergo_core::real(data.gravity), T::zero()).expect("env");
     assert!(data.postures.len() >= 100);
+    let muscles = ArmMuscles::<T>::mobl().expect("muscles");
     for (k, p) in data.postures.iter().enumerate() {
         let q = SVector::<T, 4>::from_iterator(p.q.iter().map(|v| ergo_core::real(*v)));
         let kin = Kinematics::compute(model, &Posture::new(Vector3::zeros(), q)).expect("posture");
@@ -126,6 +138,24 @@ fn check<T: Real>(model: &BodyModel<T, 4>, tol: f64) {
         );
         let full = Manipulability::of(&j).expect("svd");
         check_svd::<T, 6, 4>(&format!("posture {k} full"), &full, &p.full, tol);
+        let mm =
+            muscular_manipulability(&kin, Side::Right, [0, 1, 2, 3], &muscles).expect("eq. 18");
+        let kk: Vec<f64> = mm.k.iter().map(|x| f64_of(*x)).collect();
+        let want: Vec<f64> = p.muscular.k.iter().flatten().copied().collect();
+        assert_close(&format!("posture {k} K"), &kk, &want, tol);
+        let ev: Vec<f64> = mm.eigenvalues.iter().map(|x| f64_of(*x)).collect();
+        assert_close(
+            &format!("posture {k} eigenvalues of K"),
+            &ev,
+            &p.muscular.eigenvalues,
+            tol,
+        );
+        assert_close(
+            &format!("posture {k} M"),
+            &[f64_of(mm.ratio())],
+            &[p.muscular.ratio],
+            tol,
+        );
     }
     for (k, rec) in data.matrices_6x7.iter().enumerate() {
         let m = Manipulability::of(&matrix::<T, 6, 7>(&rec.matrix)).expect("svd");

@@ -189,3 +189,70 @@ fn calibration_and_bad_input() {
         Some(Error::NotPositive(Input::TaskDirection))
     );
 }
+
+mod muscles {
+    use ergo_core::kinematics::{Kinematics, Posture};
+    use ergo_core::model::Side;
+    use ergo_core::muscle::{ArmMuscles, muscular_manipulability};
+    use ergo_core::{Error, Input};
+    use ergo_tests::subject;
+    use nalgebra::{SVector, Vector3};
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(128))]
+
+        #[test]
+        fn capacity_ratio_is_invariant_to_scaling_all_forces(q in prop::array::uniform4(0.2..1.4f64), scale in 0.1..10.0f64) {
+            let model = subject::arm::<f64>().expect("model");
+            let kin = Kinematics::compute(&model, &Posture::new(Vector3::zeros(), SVector::from(q))).expect("posture");
+            let muscles = ArmMuscles::mobl().expect("muscles");
+            let mut scaled = muscles;
+            scaled.muscles.iter_mut().for_each(|m| m.max_force *= scale);
+            let a = muscular_manipulability(&kin, Side::Right, [0, 1, 2, 3], &muscles).expect("M");
+            let b = muscular_manipulability(&kin, Side::Right, [0, 1, 2, 3], &scaled).expect("M");
+            prop_assert!((a.ratio() - b.ratio()).abs() < 1e-12);
+            prop_assert!((b.eigenvalues[0] / a.eigenvalues[0] - scale * scale).abs() < 1e-9 * scale * scale);
+            prop_assert!(a.ratio() > 0.0 && a.ratio() <= 1.0);
+        }
+    }
+
+    #[test]
+    fn bad_muscle_input_is_named() {
+        let model = subject::arm::<f64>().expect("model");
+        let muscles = ArmMuscles::mobl().expect("muscles");
+        let straight = Kinematics::compute(&model, &Posture::zero()).expect("posture");
+        assert_eq!(
+            muscular_manipulability(&straight, Side::Right, [0, 1, 2, 3], &muscles).err(),
+            Some(Error::Singular(Input::Jacobian))
+        );
+        assert_eq!(
+            muscular_manipulability(&straight, Side::Left, [0, 1, 2, 3], &muscles).err(),
+            Some(Error::MissingHand(Side::Left))
+        );
+        let q = SVector::from([0.3, 0.4, 0.0, 1.0]);
+        let mut a = SVector::repeat(0.5);
+        a[7] = 1.5;
+        assert_eq!(
+            muscles.forces(&q, &a).err(),
+            Some(Error::OutOfRange(Input::Activation(7)))
+        );
+        a[7] = f64::NAN;
+        assert_eq!(
+            muscles.forces(&q, &a).err(),
+            Some(Error::NotFinite(Input::Activation(7)))
+        );
+        let mut bad = muscles;
+        bad.muscles[3].max_force = -1.0;
+        assert_eq!(
+            bad.validate().err(),
+            Some(Error::Negative(Input::Muscle("max_force", 3)))
+        );
+        let mut bad = muscles;
+        bad.muscles[0].optimal_length = 0.0;
+        assert_eq!(
+            bad.validate().err(),
+            Some(Error::NotPositive(Input::Muscle("optimal_length", 0)))
+        );
+    }
+}

@@ -10,16 +10,20 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use ergo_core::cop::{Stance, cop};
 use ergo_core::environment::Environment;
+use ergo_core::fatigue::{Fatigue, FatigueParams};
 use ergo_core::identification::{Selection, SescIdentification, select_poses};
 use ergo_core::kalman::{ComFilter, KalmanSettings};
 use ergo_core::kinematics::{Kinematics, Posture, Wrench};
 use ergo_core::linalg::RankSettings;
 use ergo_core::load::{HandLoads, Tool};
+use ergo_core::manipulability::Manipulability;
 use ergo_core::model::Side;
+use ergo_core::muscle::{ArmMuscles, muscular_manipulability};
 use ergo_core::overloading::{joint_torques, overloading_torques};
 use ergo_core::polygon::SupportPolygon;
 use ergo_core::presets::whole_body;
 use ergo_core::sesc::Sesc;
+use ergo_core::workspace::{ArmRange, scan};
 use ergo_tests::subject;
 use nalgebra::{SVector, Vector3};
 
@@ -65,8 +69,11 @@ fn observation_kernels_do_not_allocate() {
     let (model, n) = counted(|| whole_body::model(&a).expect("model"));
     assert_eq!(n, 0, "building a preset allocated");
     let sag = subject::sagittal::<f32>().expect("model");
-    // The caller owns the storage of recorded calibration poses.
+    // The caller owns the storage of recorded calibration poses and of the scan table.
     let mut rows = Vec::with_capacity(40);
+    let mut table = vec![0.0; 3 * 3 * 3 * 4];
+    let arm_model = subject::arm::<f64>().expect("model");
+    let muscles = ArmMuscles::mobl().expect("muscles");
     let (_, n) = counted(|| {
         let env = Environment::default();
         let mut p = Posture::<f64, 23>::zero();
@@ -107,6 +114,41 @@ fn observation_kernels_do_not_allocate() {
             id.add_rows(r).expect("rows");
         }
         let _ = id.solve(&RankSettings::default());
+        // The capacity kernels.
+        let arm = &arm_model;
+        let mut kin = Kinematics::new(arm);
+        kin.update(&Posture::new(
+            Vector3::zeros(),
+            SVector::from([0.4, 0.5, 0.1, 1.2]),
+        ))
+        .expect("posture");
+        let j = kin.hand_jacobian(Side::Right).expect("jacobian").joints;
+        let m = Manipulability::of(&j).expect("svd");
+        let _ = m
+            .velocity_radius(&SVector::from([1.0, 0.0, 0.0, 0.0, 0.0, 0.0]))
+            .expect("radius");
+        let _ = kin
+            .hand_force_torques(&env, Side::Right, &Vector3::x())
+            .expect("eq. 6");
+        let _ = muscular_manipulability(&kin, Side::Right, [0, 1, 2, 3], &muscles).expect("eq. 18");
+        let _ = scan(
+            &mut kin,
+            &Posture::zero(),
+            Side::Right,
+            [0, 1, 2, 3],
+            &muscles,
+            &ArmRange::sampled(),
+            &[3, 3, 3, 4],
+            &mut table,
+        )
+        .expect("scan");
+        let params = FatigueParams::new(SVector::<f64, 20>::repeat(500.0), SVector::repeat(1.0))
+            .expect("params");
+        let mut fatigue = Fatigue::rested();
+        fatigue
+            .step(&params, &SVector::repeat(10.0), 0.01)
+            .expect("step");
+        let _ = params.endurance(3, 10.0, 0.2, 0.9).expect("endurance");
         // And the f32 path.
         let kin = Kinematics::compute(&sag, &Posture::zero()).expect("kin");
         let _ = kin.hand_jacobian(Side::Right).expect("jacobian");

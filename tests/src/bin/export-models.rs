@@ -62,6 +62,21 @@ fn export<const N: usize>(name: &str, model: &BodyModel<f64, N>) -> Value {
     })
 }
 
+/// The ten-muscle arm: the raw MoBL samples (the reference fits them on its
+/// own) and the model's other parameters.
+fn muscles() -> Result<Value, ergo_core::Error> {
+    let arm = ergo_core::muscle::ArmMuscles::<f64>::mobl()?;
+    let rows: Vec<Value> = ergo_core::muscle::MOBL
+        .iter()
+        .map(|(name, f0, l_opt, pennation, samples)| {
+            json!({"name": name, "max_force": f0, "optimal_length": l_opt, "pennation_deg": pennation, "samples": samples.iter().map(|s| s.to_vec()).collect::<Vec<_>>()})
+        })
+        .collect();
+    Ok(
+        json!({"muscles": rows, "reference": arm.reference.iter().collect::<Vec<_>>(), "width": arm.width}),
+    )
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/models");
     std::fs::create_dir_all(&dir)?;
@@ -72,5 +87,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     write("sagittal", export("sagittal", &subject::sagittal()?))?;
     write("whole_body", export("whole_body", &subject::whole_body()?))?;
     write("arm", export("arm", &subject::arm()?))?;
+    write("arm_muscles", muscles()?)?;
     Ok(())
 }
