@@ -27,10 +27,11 @@
 //! All numbers come from one generic model, MoBL-ARMS v4.1 (Saul et al.
 //! 2014, `MOBL_ARMS_41.osim`), whose architecture is Holzbaur et al. 2005's
 //! with rescaled F0: F0, optimal fibre length and pennation are read from the
-//! model file; moment arms are `−dL/dq` by finite differences in OpenSim 4.6
-//! (`tests/refgen/mobl_moment_arms.py`), except the shoulder-flexion moment
-//! arms of DELT2, BIClong, BICshort and TRIlong at 30–90°, which are the
-//! MoBL-derived MyoArm values of `shared/reference/biomech.md` §3.2.
+//! model file; moment arms are `−dL/dq` by central finite differences in
+//! OpenSim 4.6 with the shoulder-girdle couplings re-assembled
+//! (`tests/refgen/mobl_moment_arms.py` prints the table below). They agree
+//! with the MyoArm (MuJoCo) values of `shared/reference/biomech.md` §3.2
+//! except where MuJoCo's wrapping differs (DELT2 and TRIlong).
 //! Abduction is MoBL's elevation in the frontal plane, flexion its elevation
 //! in the sagittal plane, rotation its humeral axial rotation; treating them
 //! as the separate joints of the ergo arm, each moment arm a function of its
@@ -185,8 +186,8 @@ pub const MOBL: [MuscleRow; MUSCLES] = [
         0.1078,
         15.0,
         [
-            samples!(FLEXION, [5.8, 12.4, 18.8, 20.1]),
-            samples!(ABDUCTION, [23.5, 29.9, 28.6, 27.6]),
+            samples!(FLEXION, [1.1, 13.1, 19.0, 21.0]),
+            samples!(ABDUCTION, [23.6, 29.9, 28.6, 27.6]),
             samples!(ROTATION, [2.9, 1.4, -2.1]),
             &[],
         ],
@@ -197,8 +198,8 @@ pub const MOBL: [MuscleRow; MUSCLES] = [
         0.1385,
         26.0,
         [
-            samples!(FLEXION, [23.4, -2.9, -34.5, -54.6]),
-            samples!(ABDUCTION, [-42.8, -35.2, -26.2, -19.1]),
+            samples!(FLEXION, [23.5, -2.9, -34.5, -54.6]),
+            samples!(ABDUCTION, [-42.9, -35.2, -26.2, -19.1]),
             samples!(ROTATION, [15.3, 9.6, -5.6]),
             &[],
         ],
@@ -209,8 +210,8 @@ pub const MOBL: [MuscleRow; MUSCLES] = [
         0.1321,
         0.0,
         [
-            samples!(FLEXION, [13.9, -7.3, -25.6, -32.5]),
-            samples!(ABDUCTION, [-30.8, -36.3, -32.0, -23.2]),
+            samples!(FLEXION, [13.8, -7.3, -25.6, -32.5]),
+            samples!(ABDUCTION, [-30.7, -36.3, -32.0, -23.2]),
             samples!(ROTATION, [7.0, 4.2, -1.9]),
             samples!(ELBOW, [11.2, 23.3, 37.2, 45.8, 44.1]),
         ],
@@ -221,7 +222,7 @@ pub const MOBL: [MuscleRow; MUSCLES] = [
         0.134,
         12.0,
         [
-            samples!(FLEXION, [-15.9, -23.6, -27.5, -29.1]),
+            samples!(FLEXION, [-15.9, -20.9, -23.4, -23.6]),
             samples!(ABDUCTION, [-6.9, -8.8, -13.3, -17.6]),
             samples!(ROTATION, [3.0, -4.9, -9.4]),
             samples!(ELBOW, [-20.1, -24.1, -21.2, -19.6, -19.2]),
@@ -233,7 +234,7 @@ pub const MOBL: [MuscleRow; MUSCLES] = [
         0.1157,
         0.0,
         [
-            samples!(FLEXION, [6.9, 6.0, 6.5, 8.0]),
+            samples!(FLEXION, [7.6, 6.7, 7.2, 8.9]),
             samples!(ABDUCTION, [5.2, 0.2, -4.0, -6.2]),
             samples!(ROTATION, [-3.9, 5.3, 13.5]),
             samples!(ELBOW, [11.2, 23.3, 37.2, 45.8, 44.1]),

@@ -24,7 +24,7 @@ import numpy as np
 import opensim as osim
 
 DEG = np.pi / 180
-MUSCLES = ["DELT1", "DELT2", "PECM2", "BIC_SH", "TRIlong", "BIC_LO", "TRIlat", "TRImed", "BRD", "BRA"]
+MUSCLES = ["DELT1", "DELT2", "PECM2", "BICshort", "TRIlong", "BIClong", "TRIlat", "TRImed", "BRD", "BRA"]
 
 
 def main(path):
