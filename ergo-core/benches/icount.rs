@@ -88,12 +88,52 @@ fn run<T: Real, const N: usize, const P: usize>(
     }
 }
 
+const CAPACITY: [&str; 5] = [
+    "manipulability_6x7",
+    "manipulability_3x4",
+    "muscular_manipulability",
+    "fatigue_step_20",
+    "workspace_scan",
+];
+
+fn run_capacity<T: Real>(kernel: &str) {
+    use workloads::capacity::*;
+    let arm = Arm::<T>::new();
+    let mut kin = arm.kinematics();
+    match kernel {
+        "manipulability_6x7" => {
+            let j = jacobian_6x7::<T>();
+            let _ = measure(|| manipulability(black_box(&j)));
+        }
+        "manipulability_3x4" => {
+            let j = jacobian_3x4::<T>();
+            let _ = measure(|| manipulability(black_box(&j)));
+        }
+        "muscular_manipulability" => {
+            let _ = measure(|| arm.muscular(&mut kin, black_box(&arm.posture)));
+        }
+        "fatigue_step_20" => {
+            let mut f = Fatigue20::<T>::new();
+            let _ = measure(|| f.step(black_box(real(0.01))));
+        }
+        "workspace_scan" => {
+            let _ = measure(|| arm.scan(&mut kin));
+        }
+        other => panic!("unknown kernel {other}; try `list`"),
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args()
         .skip(1)
         .filter(|a| a != "--bench")
         .collect();
     if args.first().is_none_or(|a| a == "list") {
+        for scalar in ["f64", "f32"] {
+            for k in CAPACITY {
+                println!("capacity {scalar} {k}");
+            }
+        }
         for preset in ["sagittal", "whole_body"] {
             for scalar in ["f64", "f32"] {
                 for k in KERNELS {
@@ -109,6 +149,8 @@ fn main() {
     let a64 = Anthropometry::<f64>::de_leva(Sex::Male, 75.0, 1.80).expect("anthropometry");
     let a32 = Anthropometry::<f32>::de_leva(Sex::Male, 75.0, 1.80).expect("anthropometry");
     match (preset.as_str(), scalar.as_str()) {
+        ("capacity", "f64") => run_capacity::<f64>(kernel),
+        ("capacity", "f32") => run_capacity::<f32>(kernel),
         ("sagittal", "f64") => run::<f64, 5, 12>(
             kernel,
             &sagittal::model(&a64, Side::Right).expect("model"),

@@ -3,6 +3,8 @@
 
 #![allow(dead_code, unreachable_pub)]
 
+pub mod capacity;
+
 use ergo_core::Real;
 use ergo_core::cop::Stance;
 use ergo_core::environment::Environment;

@@ -1,10 +1,13 @@
-//! Links and runs ergo-core's observation kernels on a Cortex-M4F with no
-//! std and no allocator: the five-joint model of the polishing task in f32,
-//! its kinematics, SESC CoM, CoP, overloading torques and a Kalman step.
+//! Links and runs ergo-core's kernels on a Cortex-M4F with no std and no
+//! allocator, in f32: the five-joint model of the polishing task (kinematics,
+//! SESC CoM, CoP, overloading torques, a Kalman step) and the arm's capacity
+//! (manipulability, the ten-muscle muscular manipulability, a small
+//! workspace scan, a fatigue step and an endurance time).
 //!
 //! `cargo build --release` proves the link; `cargo run --release` runs it
 //! in QEMU (mps2-an386) and exits with status 0 when the shoulder's
-//! overloading torque matches the host's f64 value.
+//! overloading torque matches the host's f64 value and the capacity figures
+//! are in range.
 
 #![no_std]
 #![no_main]
@@ -14,13 +17,17 @@ use cortex_m_semihosting::{debug, hprintln};
 use ergo_core::anthropometry::{Anthropometry, Sex};
 use ergo_core::cop::{Stance, cop};
 use ergo_core::environment::Environment;
+use ergo_core::fatigue::{Fatigue, FatigueParams};
 use ergo_core::kalman::{ComFilter, KalmanSettings};
 use ergo_core::kinematics::{Kinematics, Posture};
 use ergo_core::load::{HandLoads, Tool};
+use ergo_core::manipulability::Manipulability;
 use ergo_core::model::Side;
+use ergo_core::muscle::{ArmMuscles, muscular_manipulability};
 use ergo_core::overloading::overloading_torques;
-use ergo_core::presets::sagittal;
+use ergo_core::presets::{arm, sagittal};
 use ergo_core::sesc::Sesc;
+use ergo_core::workspace::{ArmRange, scan};
 use nalgebra::{SVector, Vector3};
 
 /// Forearm horizontal: shoulder 0, elbow 90°; 3.4 kg tool in the right hand.
@@ -51,6 +58,37 @@ fn shoulder_overloading() -> Result<f32, ergo_core::Error> {
     Ok(ov.torques[sagittal::SHOULDER])
 }
 
+/// The arm's muscular capacity ratio in one posture, the maximum of a coarse
+/// workspace scan, and the fatigue after 10 s at 15 N·m with its endurance.
+fn arm_capacity() -> Result<(f32, f32, f32, f32), ergo_core::Error> {
+    let a = Anthropometry::<f32>::de_leva(Sex::Male, 75.0, 1.80)?;
+    let model = arm::model(&a, Side::Right)?;
+    let muscles = ArmMuscles::mobl()?;
+    let q = SVector::from([0.9, 0.7, 0.2, 1.4]);
+    let mut kin = Kinematics::compute(&model, &Posture::new(Vector3::zeros(), q))?;
+    let j = kin.hand_jacobian(Side::Right)?.joints;
+    let w = Manipulability::of(&j.fixed_rows::<3>(0).into_owned())?.scalar();
+    if !(w > 0.0) {
+        return Err(ergo_core::Error::Singular(ergo_core::Input::Jacobian));
+    }
+    let m = muscular_manipulability(&kin, Side::Right, [0, 1, 2, 3], &muscles)?.ratio();
+    let best = scan(
+        &mut kin,
+        &Posture::zero(),
+        Side::Right,
+        [0, 1, 2, 3],
+        &muscles,
+        &ArmRange::sampled(),
+        &[3, 3, 3, 4],
+        &mut [],
+    )?;
+    let params = FatigueParams::new(SVector::<f32, 4>::repeat(400.0), SVector::repeat(1.0))?;
+    let mut fatigue = Fatigue::rested();
+    fatigue.step(&params, &SVector::repeat(15.0), 10.0)?;
+    let endurance = params.endurance(0, 15.0, fatigue.u()[0], 0.9)?;
+    Ok((m, best.max, fatigue.u()[0], endurance))
+}
+
 #[entry]
 fn main() -> ! {
     let result = core::hint::black_box(shoulder_overloading());
@@ -64,7 +102,23 @@ fn main() -> ! {
             false
         }
     };
-    debug::exit(if ok {
+    let capacity = match core::hint::black_box(arm_capacity()) {
+        Ok((m, max, u, t)) => {
+            hprintln!(
+                "capacity ratio {} (scan max {}), fatigue {} after 10 s, endurance {} s",
+                m,
+                max,
+                u,
+                t
+            );
+            m > 0.0 && m <= max && max <= 1.0 && u > 0.0 && u < 1.0 && t > 0.0
+        }
+        Err(e) => {
+            hprintln!("error: {}", e);
+            false
+        }
+    };
+    debug::exit(if ok && capacity {
         debug::EXIT_SUCCESS
     } else {
         debug::EXIT_FAILURE
