@@ -403,6 +403,13 @@ impl<T: Real> MuscularManipulability<T> {
     pub fn ratio(&self) -> T {
         self.eigenvalues[2] / self.eigenvalues[0]
     }
+
+    /// `M̃ = M / M_max` for the workspace maximum `max` of a
+    /// [`scan`](crate::workspace::scan) (kim2021 eq. 19 constrains
+    /// `M̃ ≥ M̃_th`, 80 % in the paper).
+    pub fn normalized(&self, max: T) -> T {
+        self.ratio() / max
+    }
 }
 
 /// Cap on the Jacobi sweeps of the SVDs.
