@@ -14,12 +14,16 @@ use nalgebra::{SMatrix, SVector, Vector3};
 
 /// A deterministic, well-conditioned 6×7 Jacobian.
 pub fn jacobian_6x7<T: Real>() -> SMatrix<T, 6, 7> {
-    SMatrix::from_fn(|r, c| real(0.3 * ((r * 7 + c) as f64 * 0.77 + 0.1).sin() + if r == c { 0.5 } else { 0.0 }))
+    SMatrix::from_fn(|r, c| {
+        real(0.3 * ((r * 7 + c) as f64 * 0.77 + 0.1).sin() + if r == c { 0.5 } else { 0.0 })
+    })
 }
 
 /// A deterministic 3×4 Jacobian.
 pub fn jacobian_3x4<T: Real>() -> SMatrix<T, 3, 4> {
-    SMatrix::from_fn(|r, c| real(0.2 * ((r * 4 + c) as f64 * 1.3 + 0.4).cos() + if r == c { 0.3 } else { 0.0 }))
+    SMatrix::from_fn(|r, c| {
+        real(0.2 * ((r * 4 + c) as f64 * 1.3 + 0.4).cos() + if r == c { 0.3 } else { 0.0 })
+    })
 }
 
 /// Scalar manipulability and both ellipsoids' radii along a direction.
@@ -56,15 +60,28 @@ impl<T: Real> Arm<T> {
     }
 
     /// FK of the arm and its muscular manipulability (eq. 16-18).
-    pub fn muscular(&self, kin: &mut Kinematics<'_, T, 4>, p: &Posture<T, 4>) -> MuscularManipulability<T> {
+    pub fn muscular(
+        &self,
+        kin: &mut Kinematics<'_, T, 4>,
+        p: &Posture<T, 4>,
+    ) -> MuscularManipulability<T> {
         kin.update(p).expect("posture");
         muscular_manipulability(kin, Side::Right, [0, 1, 2, 3], &self.muscles).expect("eq. 18")
     }
 
     /// The workspace scan on the default grid.
     pub fn scan(&self, kin: &mut Kinematics<'_, T, 4>) -> Scan<T> {
-        scan(kin, &Posture::zero(), Side::Right, [0, 1, 2, 3], &self.muscles, &ArmRange::sampled(), &DEFAULT_GRID, &mut [])
-            .expect("scan")
+        scan(
+            kin,
+            &Posture::zero(),
+            Side::Right,
+            [0, 1, 2, 3],
+            &self.muscles,
+            &ArmRange::sampled(),
+            &DEFAULT_GRID,
+            &mut [],
+        )
+        .expect("scan")
     }
 }
 
@@ -78,15 +95,20 @@ pub struct Fatigue20<T> {
 impl<T: Real> Fatigue20<T> {
     pub fn new() -> Self {
         Self {
-            params: FatigueParams::new(SVector::from_fn(|i, _| real(300.0 + 20.0 * i as f64)), SVector::repeat(real(2.0)))
-                .expect("params"),
+            params: FatigueParams::new(
+                SVector::from_fn(|i, _| real(300.0 + 20.0 * i as f64)),
+                SVector::repeat(real(2.0)),
+            )
+            .expect("params"),
             state: Fatigue::rested(),
             torque: SVector::from_fn(|i, _| real(8.0 * ((i as f64) * 0.9).sin())),
         }
     }
 
     pub fn step(&mut self, dt: T) -> T {
-        self.state.step(&self.params, &self.torque, dt).expect("step");
+        self.state
+            .step(&self.params, &self.torque, dt)
+            .expect("step");
         self.state.u()[0]
     }
 }
