@@ -1,5 +1,5 @@
 //! Small bounded dense linear algebra: streaming least squares by Givens
-//! rotations, singular values by one-sided Jacobi, and Cholesky.
+//! rotations, the SVD by one-sided Jacobi, and Cholesky.
 //!
 //! Written over fixed-size nalgebra storage so that every loop has a fixed
 //! trip count or an explicit cap, and no routine can hang on NaN input
@@ -107,7 +107,8 @@ impl<T: Real, const P: usize> LeastSquares<T, P> {
     /// The least-squares solution, or [`Error::RankDeficient`] when the rows
     /// do not determine every unknown.
     pub fn solve(&self, settings: &RankSettings<T>) -> Result<LeastSquaresSolution<T, P>, Error> {
-        let sigma = singular_values(&self.r, settings.max_sweeps)?;
+        // σ(W) = σ(R) = σ(Rᵀ): the rows of Rᵀ are its columns.
+        let sigma = left_svd(&self.r.transpose(), settings.max_sweeps)?.sigma;
         let max = sigma.max();
         let min = sigma.min();
         let rank = sigma
@@ -133,58 +134,6 @@ impl<T: Real, const P: usize> LeastSquares<T, P> {
             rows: self.rows,
         })
     }
-}
-
-/// Singular values of a square matrix by one-sided (Hestenes) Jacobi: plane
-/// rotations orthogonalise the columns until every pair is orthogonal to
-/// within P·ε (columns below that times ‖A‖_F count as zero); the singular values are
-/// then the column norms. Unordered.
-///
-/// Fails with [`Error::NotConverged`] after `max_sweeps` sweeps, and on
-/// non-finite input.
-pub fn singular_values<T: Real, const P: usize>(
-    a: &SMatrix<T, P, P>,
-    max_sweeps: usize,
-) -> Result<SVector<T, P>, Error> {
-    if !a.iter().all(|x| x.is_finite()) {
-        return Err(Error::NotConverged);
-    }
-    let mut a = *a;
-    // Orthogonality to within the rounding of a P-term dot product.
-    let eps = T::default_epsilon() * nalgebra::convert::<f64, T>(P.max(2) as f64);
-    // Columns below ε‖A‖ are numerically zero: rotating them only stirs rounding noise.
-    let negligible = a.norm_squared() * eps * eps;
-    for _ in 0..max_sweeps {
-        let mut rotated = false;
-        for i in 0..P {
-            for j in i + 1..P {
-                let (ci, cj) = (a.column(i), a.column(j));
-                let alpha = ci.norm_squared();
-                let beta = cj.norm_squared();
-                let gamma = ci.dot(&cj);
-                if gamma.abs() <= eps * (alpha * beta).sqrt()
-                    || alpha <= negligible
-                    || beta <= negligible
-                {
-                    continue;
-                }
-                rotated = true;
-                let zeta = (beta - alpha) / (gamma + gamma);
-                let t = zeta.signum() / (zeta.abs() + (T::one() + zeta * zeta).sqrt());
-                let c = T::one() / (T::one() + t * t).sqrt();
-                let s = c * t;
-                for k in 0..P {
-                    let (x, y) = (a[(k, i)], a[(k, j)]);
-                    a[(k, i)] = c * x - s * y;
-                    a[(k, j)] = s * x + c * y;
-                }
-            }
-        }
-        if !rotated {
-            return Ok(SVector::from_fn(|k, _| a.column(k).norm()));
-        }
-    }
-    Err(Error::NotConverged)
 }
 
 /// The lower Cholesky factor `L` of a symmetric positive-definite `A = L Lᵀ`,
