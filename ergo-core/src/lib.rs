@@ -78,6 +78,7 @@ pub mod muscle;
 pub mod overloading;
 pub mod polygon;
 pub mod presets;
+pub mod qp;
 mod real;
 pub mod sesc;
 pub mod workspace;

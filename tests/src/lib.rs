@@ -229,3 +229,94 @@ pub mod oracle {
         );
     }
 }
+
+pub mod qp {
+    //! KKT checks of QP solutions.
+
+    use ergo_core::Real;
+    use ergo_core::qp::{Constraint, QpSolver};
+    use nalgebra::{SMatrix, SVector};
+
+    /// Asserts the KKT conditions of the solver's solution to `tol` (scaled
+    /// by the data): stationarity `H x + f + Σ λ a = 0`, primal feasibility,
+    /// multipliers of the right sign, complementarity (a constraint with a
+    /// non-zero multiplier is tight on the side of its sign).
+    #[allow(clippy::too_many_arguments)]
+    pub fn assert_kkt<T: Real, const N: usize, const M: usize>(
+        qp: &QpSolver<T, N, M>,
+        h: &SMatrix<T, N, N>,
+        f: &SVector<T, N>,
+        lower: &SVector<T, N>,
+        upper: &SVector<T, N>,
+        a: &SMatrix<T, M, N>,
+        bl: &SVector<T, M>,
+        bu: &SVector<T, M>,
+        tol: f64,
+    ) {
+        let x = qp.solution();
+        let scale = |v: T| crate::oracle::f64_of(v).abs().max(1.0);
+        let mut g = h * x + f;
+        for (c, l) in qp.multipliers() {
+            let (value, lo, hi, row) = match c {
+                Constraint::Bound(i) => (
+                    x[i],
+                    lower[i],
+                    upper[i],
+                    SVector::<T, N>::from_fn(|k, _| if k == i { T::one() } else { T::zero() }),
+                ),
+                Constraint::Row(i) => ((a.row(i) * x)[0], bl[i], bu[i], a.row(i).transpose()),
+            };
+            g += row * l;
+            let l = crate::oracle::f64_of(l);
+            let (value, lo, hi) = (
+                crate::oracle::f64_of(value),
+                crate::oracle::f64_of(lo),
+                crate::oracle::f64_of(hi),
+            );
+            if l > tol {
+                assert!(
+                    (value - hi).abs() <= tol * scale_f(hi),
+                    "{c:?}: λ = {l} > 0 but {value} is not at its upper bound {hi}"
+                );
+            } else if l < -tol {
+                assert!(
+                    (value - lo).abs() <= tol * scale_f(lo),
+                    "{c:?}: λ = {l} < 0 but {value} is not at its lower bound {lo}"
+                );
+            }
+        }
+        let gmax = g
+            .iter()
+            .map(|v| crate::oracle::f64_of(*v).abs())
+            .fold(0.0, f64::max);
+        let fs = f.iter().map(|v| scale(*v)).fold(1.0, f64::max);
+        assert!(gmax <= tol * fs * 10.0, "stationarity residual {gmax}");
+        for i in 0..N {
+            let (xi, lo, hi) = (
+                crate::oracle::f64_of(x[i]),
+                crate::oracle::f64_of(lower[i]),
+                crate::oracle::f64_of(upper[i]),
+            );
+            assert!(
+                xi >= lo - tol * scale_f(lo) && xi <= hi + tol * scale_f(hi),
+                "x[{i}] = {xi} outside [{lo}, {hi}]"
+            );
+        }
+        let ax = a * x;
+        for i in 0..M {
+            let (v, lo, hi) = (
+                crate::oracle::f64_of(ax[i]),
+                crate::oracle::f64_of(bl[i]),
+                crate::oracle::f64_of(bu[i]),
+            );
+            assert!(
+                v >= lo - tol * scale_f(lo) && v <= hi + tol * scale_f(hi),
+                "row {i} = {v} outside [{lo}, {hi}]"
+            );
+        }
+    }
+
+    fn scale_f(v: f64) -> f64 {
+        if v.is_finite() { v.abs().max(1.0) } else { 1.0 }
+    }
+}

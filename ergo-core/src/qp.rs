@@ -1,0 +1,865 @@
+//! An allocation-free dual active-set solver for small dense convex QPs.
+//!
+//! ```text
+//! minimise    ½ xᵀ H x + fᵀ x
+//! subject to  l ≤ x ≤ u,   b_l ≤ A x ≤ b_u
+//! ```
+//!
+//! with `H` symmetric positive semidefinite (N×N), `A` M×N, two-sided rows
+//! (equalities as `b_l = b_u`) and infinite bounds allowed.
+//!
+//! # Method
+//!
+//! The method is DAQP's (Arnström, Bemporad & Axehill, "A dual active-set
+//! solver for embedded quadratic programming using recursive LDLᵀ updates",
+//! IEEE TAC 67(8), 2022), written anew for fixed sizes:
+//!
+//! 1. With `H = Rᵀ R` (Cholesky) and `v = R x + R⁻ᵀ f` the problem becomes
+//!    the least-distance problem `min ½‖v‖²` subject to `d_l ≤ M v ≤ d_u`,
+//!    `M = [R⁻¹; A R⁻¹]`, `d = b + M R⁻ᵀ f`.
+//! 2. Its dual, `min ½ λᵀ M_W M_Wᵀ λ + dᵀλ` over the multipliers of a
+//!    working set `W` with the right signs, is solved by a primal active-set
+//!    method: the equality-constrained dual optimum `λ*` comes from an `LDLᵀ`
+//!    factorisation of `M_W M_Wᵀ` that is updated, not rebuilt, when one
+//!    constraint joins or leaves `W`. If `λ*` has the right signs, the
+//!    primal point `v = −M_Wᵀ λ*` is checked and the most violated
+//!    constraint joins `W`; otherwise the dual step stops at the first
+//!    multiplier that reaches zero and that constraint leaves `W`.
+//! 3. A constraint that joins linearly dependent on `W` gives a null
+//!    direction of the dual: the step along it either frees a constraint of
+//!    `W` or proves the problem **infeasible** (the dual is unbounded); the
+//!    constraints of that certificate are reported.
+//! 4. **Semidefinite `H`**: when `H` is not positive definite the solver runs
+//!    proximal-point outer iterations, `H + εI` with the linear term
+//!    `f − ε x_k`, warm-started, until `‖x_{k+1} − x_k‖∞ ≤ τ (1 + ‖x‖∞)`.
+//!    or until a step no longer shrinks (the rounding floor: with ε small,
+//!    `R⁻¹` is large and `x` carries its rounding). Each step is a strictly
+//!    convex QP; the fixed point is a solution of the original problem, so ε
+//!    affects the iteration count, not the accuracy (the stopping test does).
+//!
+//! A solve warm-starts from the previous working set. Every loop has a cap;
+//! the solver never panics on bad data: construction and updates validate
+//! the data ([`QpError`]), and [`QpSolver::solve`] always ends in a
+//! [`Status`] with an [`Info`].
+//!
+//! ```
+//! use ergo_core::qp::{QpSolver, Settings, Status};
+//! use nalgebra::{Matrix1x2, Matrix2, Vector1, Vector2};
+//!
+//! // min ½(x₀² + x₁²) − x₀ − x₁  s.t.  x₀ + x₁ ≤ 1,  0 ≤ x ≤ 10
+//! let mut qp = QpSolver::<f64, 2, 1>::new(
+//!     &Matrix2::identity(),
+//!     &Vector2::new(-1.0, -1.0),
+//!     &Vector2::zeros(),
+//!     &Vector2::repeat(10.0),
+//!     &Matrix1x2::new(1.0, 1.0),
+//!     &Vector1::new(f64::NEG_INFINITY),
+//!     &Vector1::new(1.0),
+//!     Settings::default(),
+//! )?;
+//! assert_eq!(qp.solve(), Status::Solved);
+//! assert!((qp.solution() - Vector2::new(0.5, 0.5)).norm() < 1e-12);
+//! assert_eq!(qp.info().working_set, 1);
+//! # Ok::<(), ergo_core::qp::QpError>(())
+//! ```
+
+use core::fmt;
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::Real;
+use crate::linalg::cholesky;
+use crate::real::real;
+
+/// Solver settings; [`Settings::default`] picks values for the scalar.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings<T> {
+    /// A constraint counts as satisfied when violated by at most this.
+    pub primal_tolerance: T,
+    /// A multiplier counts as having the right sign down to minus this.
+    pub dual_tolerance: T,
+    /// A new constraint is linearly dependent on the working set when its
+    /// pivot is below this times its squared norm.
+    pub pivot_tolerance: T,
+    /// Cap on active-set iterations per solve (over all proximal steps).
+    pub max_iterations: usize,
+    /// Proximal weight ε, relative to the largest diagonal entry of `H`,
+    /// used when `H` is only semidefinite.
+    pub proximal_weight: T,
+    /// Proximal iterations stop when a step moves x by at most this, relative.
+    pub proximal_tolerance: T,
+    /// Cap on proximal iterations.
+    pub max_proximal_iterations: usize,
+}
+
+impl<T: Real> Default for Settings<T> {
+    /// f64: primal 1e-10, dual 1e-12, pivot 1e-12, proximal ε 1e-6 with
+    /// step tolerance 1e-12. f32: 1e-5, 1e-6, 1e-6, ε 1e-3, 1e-6. Caps:
+    /// 1000 iterations, 2000 proximal iterations.
+    fn default() -> Self {
+        let double = T::default_epsilon() < real(1e-10);
+        let pick = |a: f64, b: f64| real::<T>(if double { a } else { b });
+        Self {
+            primal_tolerance: pick(1e-10, 1e-5),
+            dual_tolerance: pick(1e-12, 1e-6),
+            pivot_tolerance: pick(1e-12, 1e-6),
+            max_iterations: 1000,
+            proximal_weight: pick(1e-6, 1e-3),
+            proximal_tolerance: pick(1e-12, 1e-6),
+            max_proximal_iterations: 2000,
+        }
+    }
+}
+
+impl<T: Real> Settings<T> {
+    /// Checks that tolerances are finite and positive and caps non-zero.
+    pub fn validate(&self) -> Result<(), QpError> {
+        let checks = [
+            (self.primal_tolerance, "primal_tolerance"),
+            (self.dual_tolerance, "dual_tolerance"),
+            (self.pivot_tolerance, "pivot_tolerance"),
+            (self.proximal_weight, "proximal_weight"),
+            (self.proximal_tolerance, "proximal_tolerance"),
+        ];
+        for (v, name) in checks {
+            if !(v > T::zero() && v.is_finite()) {
+                return Err(QpError::BadSetting(name));
+            }
+        }
+        if self.max_iterations == 0 {
+            return Err(QpError::BadSetting("max_iterations"));
+        }
+        if self.max_proximal_iterations == 0 {
+            return Err(QpError::BadSetting("max_proximal_iterations"));
+        }
+        Ok(())
+    }
+}
+
+/// The problem data a [`QpError`] refers to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QpData {
+    /// `H[(i, j)]`.
+    Hessian(usize, usize),
+    /// `f[i]`.
+    Linear(usize),
+    /// `A[(i, j)]`.
+    Rows(usize, usize),
+    /// The bounds of `x[i]`.
+    Bound(usize),
+    /// The bounds of row `i` of `A x`.
+    RowBound(usize),
+}
+
+/// Why the solver refused problem data or settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum QpError {
+    /// NaN or an infinite value where a finite one is needed.
+    NotFinite(QpData),
+    /// A lower bound above its upper bound.
+    InvertedBounds(QpData),
+    /// `H` is not symmetric at this entry.
+    NotSymmetric(QpData),
+    /// `H` has a negative eigenvalue (Cholesky of `H + εI` failed).
+    Indefinite,
+    /// A setting is out of range.
+    BadSetting(&'static str),
+}
+
+impl fmt::Display for QpError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            QpError::NotFinite(d) => write!(f, "{d:?} is not finite"),
+            QpError::InvertedBounds(d) => write!(f, "{d:?}: lower bound above upper bound"),
+            QpError::NotSymmetric(d) => write!(f, "H is not symmetric at {d:?}"),
+            QpError::Indefinite => f.write_str("H is indefinite"),
+            QpError::BadSetting(s) => write!(f, "setting `{s}` is out of range"),
+        }
+    }
+}
+
+impl core::error::Error for QpError {}
+
+/// How a solve ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[repr(u8)]
+pub enum Status {
+    /// Not solved yet.
+    #[default]
+    Unsolved,
+    /// Optimal to the tolerances.
+    Solved,
+    /// No point satisfies the constraints; see [`QpSolver::infeasible_set`].
+    Infeasible,
+    /// The iteration cap was reached.
+    MaxIterations,
+    /// The proximal iterations did not settle within their cap.
+    MaxProximalIterations,
+    /// A factorisation broke down (e.g. rounding made a pivot negative).
+    NumericalError,
+}
+
+/// A constraint of the problem.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Constraint {
+    /// The bounds of `x[i]`.
+    Bound(usize),
+    /// Row `i` of `A x`.
+    Row(usize),
+}
+
+/// Statistics of the last solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Info<T> {
+    /// How it ended.
+    pub status: Status,
+    /// Active-set iterations.
+    pub iterations: usize,
+    /// Proximal iterations (1 when `H` is positive definite).
+    pub proximal_iterations: usize,
+    /// Constraints in the final working set.
+    pub working_set: usize,
+    /// Largest constraint violation of the solution.
+    pub primal_residual: T,
+    /// `‖H x + f + Σ λ a‖∞`, the stationarity residual.
+    pub dual_residual: T,
+    /// `½ xᵀ H x + fᵀ x`.
+    pub objective: T,
+}
+
+impl<T: Real> Default for Info<T> {
+    fn default() -> Self {
+        Self {
+            status: Status::Unsolved,
+            iterations: 0,
+            proximal_iterations: 0,
+            working_set: 0,
+            primal_residual: T::zero(),
+            dual_residual: T::zero(),
+            objective: T::zero(),
+        }
+    }
+}
+
+/// The solver and its workspace: problem data, factorisations, working set.
+///
+/// Everything is fixed-size; no field borrows or allocates, so the solver
+/// can live in a `static` (e.g. through `static_cell`).
+#[derive(Clone, Debug)]
+pub struct QpSolver<T, const N: usize, const M: usize> {
+    settings: Settings<T>,
+    h: SMatrix<T, N, N>,
+    f: SVector<T, N>,
+    a: SMatrix<T, M, N>,
+    lower: SVector<T, N>,
+    upper: SVector<T, N>,
+    row_lower: SVector<T, M>,
+    row_upper: SVector<T, M>,
+    /// `H (+ εI) = Rᵀ R`: `r` upper triangular, `rinv = R⁻¹`.
+    r: SMatrix<T, N, N>,
+    rinv: SMatrix<T, N, N>,
+    /// `A R⁻¹`.
+    ar: SMatrix<T, M, N>,
+    /// Proximal weight ε, zero when `H` is positive definite.
+    eps: T,
+    /// `M_k v0` for every constraint, `v0 = R⁻ᵀ f`.
+    shift_bound: SVector<T, N>,
+    shift_row: SVector<T, M>,
+    /// The working set: constraint, sign (+1 upper, −1 lower), equality.
+    ws: [(Constraint, T, bool); N],
+    len: usize,
+    /// `LDLᵀ` of the signed `M_W M_Wᵀ`.
+    l: SMatrix<T, N, N>,
+    dg: SVector<T, N>,
+    lambda: SVector<T, N>,
+    x: SVector<T, N>,
+    infeasible: [Constraint; N],
+    infeasible_len: usize,
+    info: Info<T>,
+}
+
+impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
+    /// Validates and factorises a problem. `N` variables, `M` general rows.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        h: &SMatrix<T, N, N>,
+        f: &SVector<T, N>,
+        lower: &SVector<T, N>,
+        upper: &SVector<T, N>,
+        a: &SMatrix<T, M, N>,
+        row_lower: &SVector<T, M>,
+        row_upper: &SVector<T, M>,
+        settings: Settings<T>,
+    ) -> Result<Self, QpError> {
+        settings.validate()?;
+        let mut s = Self {
+            settings,
+            h: *h,
+            f: *f,
+            a: *a,
+            lower: *lower,
+            upper: *upper,
+            row_lower: *row_lower,
+            row_upper: *row_upper,
+            r: SMatrix::zeros(),
+            rinv: SMatrix::zeros(),
+            ar: SMatrix::zeros(),
+            eps: T::zero(),
+            shift_bound: SVector::zeros(),
+            shift_row: SVector::zeros(),
+            ws: [(Constraint::Bound(0), T::one(), false); N],
+            len: 0,
+            l: SMatrix::identity(),
+            dg: SVector::zeros(),
+            lambda: SVector::zeros(),
+            x: SVector::zeros(),
+            infeasible: [Constraint::Bound(0); N],
+            infeasible_len: 0,
+            info: Info::default(),
+        };
+        s.update_matrices(h, a)?;
+        s.update_linear(f, lower, upper, row_lower, row_upper)?;
+        Ok(s)
+    }
+
+    /// Replaces `f` and the bounds, keeping the factorisation and the
+    /// working set for a warm start.
+    pub fn update_linear(
+        &mut self,
+        f: &SVector<T, N>,
+        lower: &SVector<T, N>,
+        upper: &SVector<T, N>,
+        row_lower: &SVector<T, M>,
+        row_upper: &SVector<T, M>,
+    ) -> Result<(), QpError> {
+        for i in 0..N {
+            if !f[i].is_finite() {
+                return Err(QpError::NotFinite(QpData::Linear(i)));
+            }
+            check_bounds(lower[i], upper[i], QpData::Bound(i))?;
+        }
+        for i in 0..M {
+            check_bounds(row_lower[i], row_upper[i], QpData::RowBound(i))?;
+        }
+        self.f = *f;
+        self.lower = *lower;
+        self.upper = *upper;
+        self.row_lower = *row_lower;
+        self.row_upper = *row_upper;
+        self.info = Info::default();
+        Ok(())
+    }
+
+    /// Replaces `H` and `A` and factorises again; the working set is kept
+    /// (its factorisation is rebuilt at the next solve).
+    pub fn update_matrices(
+        &mut self,
+        h: &SMatrix<T, N, N>,
+        a: &SMatrix<T, M, N>,
+    ) -> Result<(), QpError> {
+        let mut scale = T::zero();
+        for i in 0..N {
+            for j in 0..N {
+                if !h[(i, j)].is_finite() {
+                    return Err(QpError::NotFinite(QpData::Hessian(i, j)));
+                }
+                scale = scale.max(h[(i, j)].abs());
+            }
+        }
+        for i in 0..M {
+            for j in 0..N {
+                if !a[(i, j)].is_finite() {
+                    return Err(QpError::NotFinite(QpData::Rows(i, j)));
+                }
+            }
+        }
+        let sym_tol = T::default_epsilon() * real(64.0) * scale.max(T::one());
+        for i in 0..N {
+            for j in i + 1..N {
+                if (h[(i, j)] - h[(j, i)]).abs() > sym_tol {
+                    return Err(QpError::NotSymmetric(QpData::Hessian(i, j)));
+                }
+            }
+        }
+        let sym = (h + h.transpose()) * real::<T>(0.5);
+        let diag = (0..N).fold(T::zero(), |m, i| m.max(sym[(i, i)].abs()));
+        // Positive definite "enough": every Cholesky pivot above the pivot
+        // tolerance times the largest diagonal entry; otherwise proximal.
+        let definite = cholesky(&sym).filter(|l| {
+            (0..N).all(|i| l[(i, i)] * l[(i, i)] > self.settings.pivot_tolerance * diag)
+        });
+        let (chol, eps) = match definite {
+            Some(l) => (l, T::zero()),
+            None => {
+                let eps = self.settings.proximal_weight * diag.max(T::one());
+                let shifted = sym + SMatrix::<T, N, N>::identity() * eps;
+                (cholesky(&shifted).ok_or(QpError::Indefinite)?, eps)
+            }
+        };
+        self.h = sym;
+        self.a = *a;
+        self.eps = eps;
+        self.r = chol.transpose();
+        self.rinv = upper_inverse(&self.r);
+        self.ar = a * self.rinv;
+        // The working set's factorisation depends on M: rebuild it.
+        let kept = self.len;
+        self.len = 0;
+        let ws = self.ws;
+        for &(c, s, eq) in ws.iter().take(kept) {
+            let _ = self.push(c, s, eq);
+        }
+        self.info = Info::default();
+        Ok(())
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &Settings<T> {
+        &self.settings
+    }
+
+    /// The solution of the last solve.
+    pub fn solution(&self) -> &SVector<T, N> {
+        &self.x
+    }
+
+    /// Statistics of the last solve.
+    pub fn info(&self) -> &Info<T> {
+        &self.info
+    }
+
+    /// The constraints that certify infeasibility after [`Status::Infeasible`].
+    pub fn infeasible_set(&self) -> &[Constraint] {
+        &self.infeasible[..self.infeasible_len]
+    }
+
+    /// The multipliers of the final working set: each constraint with its
+    /// multiplier, positive at an upper bound, negative at a lower one, such
+    /// that `H x + f + Σ λ_i a_i = 0`.
+    pub fn multipliers(&self) -> impl Iterator<Item = (Constraint, T)> + '_ {
+        (0..self.len).map(|i| (self.ws[i].0, self.lambda[i] * self.ws[i].1))
+    }
+
+    /// Drops the working set: the next solve starts cold.
+    pub fn reset(&mut self) {
+        self.len = 0;
+    }
+
+    fn bounds(&self, c: Constraint) -> (T, T) {
+        match c {
+            Constraint::Bound(i) => (self.lower[i], self.upper[i]),
+            Constraint::Row(i) => (self.row_lower[i], self.row_upper[i]),
+        }
+    }
+
+    fn shift(&self, c: Constraint) -> T {
+        match c {
+            Constraint::Bound(i) => self.shift_bound[i],
+            Constraint::Row(i) => self.shift_row[i],
+        }
+    }
+
+    /// `m_c · v` for a row of `M = [R⁻¹; A R⁻¹]`.
+    fn dot(&self, c: Constraint, v: &SVector<T, N>) -> T {
+        match c {
+            Constraint::Bound(i) => self.rinv.row(i).transpose().dot(v),
+            Constraint::Row(i) => self.ar.row(i).transpose().dot(v),
+        }
+    }
+
+    fn row(&self, c: Constraint) -> SVector<T, N> {
+        match c {
+            Constraint::Bound(i) => self.rinv.row(i).transpose(),
+            Constraint::Row(i) => self.ar.row(i).transpose(),
+        }
+    }
+
+    /// The signed shifted bound `b` of working-set entry `i`: `s m·v ≤ b`.
+    fn signed_bound(&self, i: usize) -> T {
+        let (c, s, _) = self.ws[i];
+        let (lo, hi) = self.bounds(c);
+        let b = if s > T::zero() { hi } else { -lo };
+        b + s * self.shift(c)
+    }
+
+    fn position(&self, c: Constraint) -> Option<usize> {
+        self.ws[..self.len].iter().position(|w| w.0 == c)
+    }
+
+    /// Appends a constraint to the working set and its factorisation; returns
+    /// `Err(y)` with `y = L⁻¹ c` (and leaves `W` unchanged) if it is
+    /// linearly dependent on `W`.
+    fn push(&mut self, c: Constraint, s: T, eq: bool) -> Result<(), SVector<T, N>> {
+        let n = self.len;
+        let mj = self.row(c) * s;
+        let mut y = SVector::<T, N>::zeros();
+        for i in 0..n {
+            let (ci, si, _) = self.ws[i];
+            let mut v = self.row(ci).dot(&mj) * si;
+            for k in 0..i {
+                v -= self.l[(i, k)] * y[k];
+            }
+            y[i] = v;
+        }
+        let norm = mj.norm_squared();
+        let mut d = norm;
+        for i in 0..n {
+            d -= y[i] * y[i] / self.dg[i];
+        }
+        if n >= N || !(d > self.settings.pivot_tolerance * norm) {
+            return Err(y);
+        }
+        for i in 0..n {
+            self.l[(n, i)] = y[i] / self.dg[i];
+        }
+        self.l[(n, n)] = T::one();
+        self.dg[n] = d;
+        self.ws[n] = (c, s, eq);
+        self.lambda[n] = T::zero();
+        self.len = n + 1;
+        Ok(())
+    }
+
+    /// Removes working-set entry `i` and refactorises the entries after it.
+    fn remove(&mut self, i: usize) {
+        let n = self.len;
+        for k in i..n - 1 {
+            self.ws[k] = self.ws[k + 1];
+            self.lambda[k] = self.lambda[k + 1];
+        }
+        self.len = i;
+        let ws = self.ws;
+        let lambda = self.lambda;
+        for k in i..n - 1 {
+            let (c, s, eq) = ws[k];
+            if self.push(c, s, eq).is_err() {
+                // A subset of an independent set is independent; only
+                // rounding can bring us here.
+                self.len = k;
+                return;
+            }
+            self.lambda[k] = lambda[k];
+        }
+    }
+
+    /// Solves `L D Lᵀ x = b` over the working set.
+    fn ldl_solve(&self, b: &SVector<T, N>) -> SVector<T, N> {
+        let n = self.len;
+        let mut x = *b;
+        for i in 0..n {
+            for k in 0..i {
+                let t = self.l[(i, k)] * x[k];
+                x[i] -= t;
+            }
+        }
+        for i in 0..n {
+            x[i] /= self.dg[i];
+        }
+        for i in (0..n).rev() {
+            for k in i + 1..n {
+                let t = self.l[(k, i)] * x[k];
+                x[i] -= t;
+            }
+        }
+        x
+    }
+
+    /// Solves the problem, warm-starting from the previous working set.
+    pub fn solve(&mut self) -> Status {
+        self.infeasible_len = 0;
+        let mut info = Info::default();
+        let mut x_prev = self.x;
+        let mut status = Status::MaxProximalIterations;
+        let mut last_step = T::zero();
+        let outer = if self.eps > T::zero() {
+            self.settings.max_proximal_iterations
+        } else {
+            1
+        };
+        for k in 0..outer {
+            info.proximal_iterations = k + 1;
+            let f = self.f - x_prev * self.eps;
+            let inner = self.solve_inner(&f, &mut info.iterations);
+            if inner != Status::Solved {
+                status = inner;
+                break;
+            }
+            if self.eps == T::zero() {
+                status = Status::Solved;
+                break;
+            }
+            let step = (self.x - x_prev).amax();
+            x_prev = self.x;
+            // Converged, or stalled at the rounding floor: the steps of the
+            // proximal iteration shrink geometrically until rounding.
+            let stalled = k >= 2 && step >= last_step;
+            if step <= self.settings.proximal_tolerance * (T::one() + self.x.amax()) || stalled {
+                status = Status::Solved;
+                break;
+            }
+            last_step = step;
+        }
+        info.status = status;
+        info.working_set = self.len;
+        self.finish(&mut info);
+        self.info = info;
+        status
+    }
+
+    /// One strictly convex solve with linear term `f`.
+    fn solve_inner(&mut self, f: &SVector<T, N>, iterations: &mut usize) -> Status {
+        // v0 = R⁻ᵀ f and the shifts M v0.
+        let v0 = self.rinv.transpose() * f;
+        self.shift_bound = self.rinv * v0;
+        self.shift_row = self.ar * v0;
+        if !self.prepare_working_set() {
+            return Status::Infeasible;
+        }
+        let tol_p = self.settings.primal_tolerance;
+        let tol_d = self.settings.dual_tolerance;
+        loop {
+            if *iterations >= self.settings.max_iterations {
+                return Status::MaxIterations;
+            }
+            *iterations += 1;
+            let n = self.len;
+            let mut b = SVector::<T, N>::zeros();
+            for i in 0..n {
+                b[i] = -self.signed_bound(i);
+            }
+            let star = self.ldl_solve(&b);
+            if !star.iter().all(|x| x.is_finite()) {
+                return Status::NumericalError;
+            }
+            let blocking = (0..n)
+                .filter(|&i| !self.ws[i].2 && star[i] < -tol_d)
+                .map(|i| (i, self.lambda[i] / (self.lambda[i] - star[i])))
+                .fold(None, |best: Option<(usize, T)>, (i, t)| match best {
+                    Some((_, bt)) if bt <= t => best,
+                    _ => Some((i, t)),
+                });
+            if let Some((i, t)) = blocking {
+                for k in 0..n {
+                    let l = self.lambda[k];
+                    self.lambda[k] = l + (star[k] - l) * t;
+                }
+                self.remove(i);
+                continue;
+            }
+            self.lambda = star;
+            // Primal point v = −Σ λ_i s_i m_i.
+            let mut v = SVector::<T, N>::zeros();
+            for i in 0..n {
+                let (c, s, _) = self.ws[i];
+                v -= self.row(c) * (self.lambda[i] * s);
+            }
+            self.x = self.rinv * (v - v0);
+            let Some((c, s)) = self.most_violated(&v, tol_p) else {
+                return Status::Solved;
+            };
+            if let Err(y) = self.push(c, s, false) {
+                // Dependent: the dual null direction p (p_j = 1).
+                let mut z = y;
+                for i in 0..n {
+                    z[i] /= self.dg[i];
+                }
+                for i in (0..n).rev() {
+                    for k in i + 1..n {
+                        let t = self.l[(k, i)] * z[k];
+                        z[i] -= t;
+                    }
+                }
+                let p = -z;
+                let block = (0..n)
+                    .filter(|&i| !self.ws[i].2 && p[i] < T::zero())
+                    .map(|i| (i, -self.lambda[i] / p[i]))
+                    .fold(None, |best: Option<(usize, T)>, (i, t)| match best {
+                        Some((_, bt)) if bt <= t => best,
+                        _ => Some((i, t)),
+                    });
+                let Some((i, t)) = block else {
+                    self.record_infeasible(c, &p);
+                    return Status::Infeasible;
+                };
+                for k in 0..n {
+                    self.lambda[k] += p[k] * t;
+                }
+                self.remove(i);
+                if self.push(c, s, false).is_err() {
+                    return Status::NumericalError;
+                }
+                let last = self.len - 1;
+                self.lambda[last] = t;
+            }
+        }
+    }
+
+    /// Drops working-set entries whose bound has become infinite or whose
+    /// equality status changed, and adds the equalities that are missing.
+    /// Returns false if the equalities are inconsistent.
+    fn prepare_working_set(&mut self) -> bool {
+        let mut i = 0;
+        while i < self.len {
+            let (c, s, eq) = self.ws[i];
+            let (lo, hi) = self.bounds(c);
+            let bound = if s > T::zero() { hi } else { lo };
+            if !bound.is_finite() || eq != (lo == hi) {
+                self.remove(i);
+            } else {
+                i += 1;
+            }
+        }
+        for k in 0..self.len {
+            self.lambda[k] = T::zero();
+        }
+        let constraints = (0..N)
+            .map(Constraint::Bound)
+            .chain((0..M).map(Constraint::Row));
+        for c in constraints {
+            let (lo, hi) = self.bounds(c);
+            if lo == hi && self.position(c).is_none() && self.push(c, T::one(), true).is_err() {
+                // Dependent equality: consistent (redundant) or infeasible.
+                if !self.equality_consistent(c) {
+                    self.infeasible[0] = c;
+                    self.infeasible_len = 1;
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Whether a dependent equality agrees with the equalities of `W`:
+    /// solving for the combination `m_c = Σ α_i s_i m_i`, its bound must be
+    /// `Σ α_i b_i`.
+    fn equality_consistent(&self, c: Constraint) -> bool {
+        let n = self.len;
+        let mc = self.row(c);
+        let mut g = SVector::<T, N>::zeros();
+        for i in 0..n {
+            let (ci, si, _) = self.ws[i];
+            g[i] = self.row(ci).dot(&mc) * si;
+        }
+        let alpha = self.ldl_solve(&g);
+        let mut b = T::zero();
+        for i in 0..n {
+            b += alpha[i] * self.signed_bound(i);
+        }
+        let (_, hi) = self.bounds(c);
+        let target = hi + self.shift(c);
+        (b - target).abs() <= self.settings.primal_tolerance * (T::one() + target.abs()) * real(1e3)
+    }
+
+    fn record_infeasible(&mut self, c: Constraint, p: &SVector<T, N>) {
+        let mut k = 0;
+        for i in 0..self.len {
+            if p[i] != T::zero() && k < N - 1 {
+                self.infeasible[k] = self.ws[i].0;
+                k += 1;
+            }
+        }
+        if k < N {
+            self.infeasible[k] = c;
+            k += 1;
+        }
+        self.infeasible_len = k;
+    }
+
+    /// The constraint outside `W` violated most (by more than `tol`) at `v`,
+    /// with the sign of its violated side.
+    fn most_violated(&self, v: &SVector<T, N>, tol: T) -> Option<(Constraint, T)> {
+        let mut worst: Option<(Constraint, T, T)> = None;
+        let constraints = (0..N)
+            .map(Constraint::Bound)
+            .chain((0..M).map(Constraint::Row));
+        for c in constraints {
+            let (lo, hi) = self.bounds(c);
+            if (lo == T::neg_infinity_or_min() && hi == T::infinity_or_max())
+                || self.position(c).is_some()
+            {
+                continue;
+            }
+            let mv = self.dot(c, v) - self.shift(c);
+            let (excess, sign) = if mv - hi > lo - mv {
+                (mv - hi, T::one())
+            } else {
+                (lo - mv, -T::one())
+            };
+            if excess > tol && worst.is_none_or(|w| excess > w.2) {
+                worst = Some((c, sign, excess));
+            }
+        }
+        worst.map(|w| (w.0, w.1))
+    }
+
+    /// Residuals and objective of `x` on the original problem.
+    fn finish(&self, info: &mut Info<T>) {
+        let x = &self.x;
+        let mut primal = T::zero();
+        for i in 0..N {
+            primal = primal.max(self.lower[i] - x[i]).max(x[i] - self.upper[i]);
+        }
+        let ax = self.a * x;
+        for i in 0..M {
+            primal = primal
+                .max(self.row_lower[i] - ax[i])
+                .max(ax[i] - self.row_upper[i]);
+        }
+        let mut g = self.h * x + self.f;
+        for (c, l) in self.multipliers() {
+            match c {
+                Constraint::Bound(i) => g[i] += l,
+                Constraint::Row(i) => g += self.a.row(i).transpose() * l,
+            }
+        }
+        info.primal_residual = primal;
+        info.dual_residual = g.amax();
+        info.objective = (x.dot(&(self.h * x)) * real(0.5)) + self.f.dot(x);
+    }
+}
+
+/// Infinity helpers for a generic scalar.
+trait Infinite {
+    fn infinity_or_max() -> Self;
+    fn neg_infinity_or_min() -> Self;
+}
+
+impl<T: Real> Infinite for T {
+    fn infinity_or_max() -> Self {
+        T::one() / T::zero()
+    }
+    fn neg_infinity_or_min() -> Self {
+        -(T::one() / T::zero())
+    }
+}
+
+fn check_bounds<T: Real>(lo: T, hi: T, what: QpData) -> Result<(), QpError> {
+    if lo.partial_cmp(&lo).is_none()
+        || hi.partial_cmp(&hi).is_none()
+        || lo == T::infinity_or_max()
+        || hi == T::neg_infinity_or_min()
+    {
+        return Err(QpError::NotFinite(what));
+    }
+    if lo > hi {
+        return Err(QpError::InvertedBounds(what));
+    }
+    Ok(())
+}
+
+/// The inverse of an upper-triangular matrix with a non-zero diagonal.
+fn upper_inverse<T: Real, const N: usize>(r: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
+    let mut inv = SMatrix::<T, N, N>::zeros();
+    for j in 0..N {
+        inv[(j, j)] = T::one() / r[(j, j)];
+        for i in (0..j).rev() {
+            let mut s = T::zero();
+            for k in i + 1..=j {
+                s += r[(i, k)] * inv[(k, j)];
+            }
+            inv[(i, j)] = -s / r[(i, i)];
+        }
+    }
+    inv
+}
