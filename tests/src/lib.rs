@@ -320,3 +320,95 @@ pub mod qp {
         if v.is_finite() { v.abs().max(1.0) } else { 1.0 }
     }
 }
+
+pub mod random_qp {
+    //! Random strictly convex QPs with a known solution, built the way DAQP's
+    //! test generator builds them: `H = Q diag(σ) Qᵀ` with the eigenvalues
+    //! spread log-uniformly over a chosen condition number, a random `x*`,
+    //! random unit rows `A`, a chosen number of rows active at `x*` with
+    //! known positive multipliers, the others with positive slack, and
+    //! `f = −H x* − A_actᵀ λ*` so that the KKT conditions hold at `x*`.
+
+    use nalgebra::{SMatrix, SVector};
+
+    /// xorshift64* with a Box–Muller normal.
+    pub struct Rng(pub u64);
+
+    impl Rng {
+        /// Uniform in [0, 1).
+        pub fn uniform(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+        }
+
+        /// Standard normal.
+        pub fn normal(&mut self) -> f64 {
+            let (u, v) = (self.uniform().max(1e-300), self.uniform());
+            (-2.0 * u.ln()).sqrt() * (2.0 * core::f64::consts::PI * v).cos()
+        }
+    }
+
+    /// A generated problem: `min ½xᵀHx + fᵀx` s.t. `−∞ ≤ A x ≤ b_u`, no bounds.
+    pub struct RandomQp<const N: usize, const M: usize> {
+        /// Hessian.
+        pub h: SMatrix<f64, N, N>,
+        /// Linear term.
+        pub f: SVector<f64, N>,
+        /// Rows.
+        pub a: SMatrix<f64, M, N>,
+        /// Upper bounds of the rows.
+        pub bu: SVector<f64, M>,
+        /// The solution.
+        pub x: SVector<f64, N>,
+    }
+
+    /// An orthogonal matrix: Gram–Schmidt (twice, for accuracy) of a Gaussian one.
+    fn orthogonal<const N: usize>(rng: &mut Rng) -> SMatrix<f64, N, N> {
+        let mut q = SMatrix::<f64, N, N>::from_fn(|_, _| rng.normal());
+        for j in 0..N {
+            for _ in 0..2 {
+                for k in 0..j {
+                    let d = q.column(k).dot(&q.column(j));
+                    let ck = q.column(k).into_owned();
+                    q.column_mut(j).axpy(-d, &ck, 1.0);
+                }
+            }
+            let n = q.column(j).norm();
+            q.column_mut(j).unscale_mut(n);
+        }
+        q
+    }
+
+    /// A problem with condition number `kappa` and `active` active rows.
+    pub fn generate<const N: usize, const M: usize>(
+        rng: &mut Rng,
+        kappa: f64,
+        active: usize,
+    ) -> RandomQp<N, M> {
+        let q = orthogonal::<N>(rng);
+        let sigma = SVector::<f64, N>::from_fn(|i, _| kappa.powf(i as f64 / (N - 1).max(1) as f64));
+        let h = q * SMatrix::from_diagonal(&sigma) * q.transpose();
+        let h = (h + h.transpose()) * 0.5;
+        let x = SVector::<f64, N>::from_fn(|_, _| rng.normal());
+        let mut a = SMatrix::<f64, M, N>::from_fn(|_, _| rng.normal());
+        for i in 0..M {
+            let n = a.row(i).norm();
+            a.row_mut(i).unscale_mut(n);
+        }
+        let ax = a * x;
+        let mut bu = SVector::<f64, M>::zeros();
+        let mut g = h * x;
+        for i in 0..M {
+            if i < active {
+                let lambda = 0.1 + 0.9 * rng.uniform();
+                bu[i] = ax[i];
+                g += a.row(i).transpose() * lambda;
+            } else {
+                bu[i] = ax[i] + 0.1 + 0.9 * rng.uniform();
+            }
+        }
+        RandomQp { h, f: -g, a, bu, x }
+    }
+}

@@ -1,0 +1,60 @@
+//! Random problems with a known solution over a conditioning sweep
+//! (`ergo_tests::random_qp`): success is `‖x − x*‖∞ / (1 + ‖x*‖∞) ≤ 1e-6`.
+//! Targets: 100 % up to κ = 1e9, ≥ 94 % at 1e11 (DAQP's).
+
+use ergo_core::qp::{QpSolver, Settings, Status};
+use ergo_tests::random_qp::{Rng, generate};
+use nalgebra::SVector;
+
+const N: usize = 20;
+const M: usize = 40;
+
+fn success_rate(kappa: f64, seed: u64) -> (usize, usize) {
+    let mut rng = Rng(seed);
+    let mut ok = 0;
+    let trials = 50;
+    for _ in 0..trials {
+        let p = generate::<N, M>(&mut rng, kappa, N / 2);
+        let inf = SVector::<f64, N>::repeat(f64::INFINITY);
+        let Ok(mut qp) = QpSolver::new(
+            &p.h,
+            &p.f,
+            &-inf,
+            &inf,
+            &p.a,
+            &SVector::repeat(f64::NEG_INFINITY),
+            &p.bu,
+            Settings::default(),
+        ) else {
+            continue;
+        };
+        if qp.solve() == Status::Solved {
+            if kappa <= 1e6 {
+                let (inf, ninf) = (
+                    SVector::<f64, N>::repeat(f64::INFINITY),
+                    SVector::<f64, M>::repeat(f64::NEG_INFINITY),
+                );
+                ergo_tests::qp::assert_kkt(&qp, &p.h, &p.f, &-inf, &inf, &p.a, &ninf, &p.bu, 1e-8);
+            }
+            let err = (qp.solution() - p.x).amax() / (1.0 + p.x.amax());
+            if err <= 1e-6 {
+                ok += 1;
+            }
+        }
+    }
+    (ok, trials)
+}
+
+#[test]
+fn conditioning_sweep() {
+    for e in 1..=11 {
+        let kappa = 10f64.powi(e);
+        let (ok, n) = success_rate(kappa, 1000 + e as u64);
+        println!("κ = 1e{e}: {ok}/{n}");
+        if e <= 9 {
+            assert_eq!(ok, n, "κ = 1e{e}: {ok}/{n} solved");
+        } else if e == 11 {
+            assert!(ok * 100 >= 94 * n, "κ = 1e11: {ok}/{n} solved");
+        }
+    }
+}
