@@ -67,6 +67,7 @@ pub mod cop;
 pub mod environment;
 pub mod error;
 pub mod fatigue;
+pub mod handload;
 pub mod identification;
 pub mod kalman;
 pub mod kinematics;

@@ -1,0 +1,236 @@
+//! The hand-load QP of vanderspaa2020 (eq. 1, Table II): the smallest hand
+//! forces that hold an object in static balance.
+//!
+//! Every contact `i` (a human or robot hand on the object) exerts a normal
+//! force `F_N,i` along the inward surface normal `n_i` and tangential forces
+//! `F_T1,i`, `F_T2,i` along two tangents; the object receives
+//! `f_i = F_N n_i + F_T1 t1_i + F_T2 t2_i` at the contact point `p_i`.
+//!
+//! ```text
+//! min  Σ_i F_N,i² + F_T1,i² + F_T2,i²                          (1)
+//! s.t. −F_maxPull,i ≤ F_N,i ≤ F_maxPush,i                       (1a)
+//!      |F_Tk,i| ≤ μ_i F_N,i / √2,  k = 1, 2                     (1b)
+//!      Σ_i f_i = (0, 0, m g),  Σ_i (p_i − c) × f_i = 0          (1c, 1d)
+//! ```
+//!
+//! Two linearisations, both on the safe side:
+//! - the friction cone `‖F_T‖ ≤ μ |F_N|` becomes the pyramid inscribed in it
+//!   for a pushing contact; a contact that pulls (`F_N < 0`, allowed only if
+//!   its pulling limit is non-zero) gets no tangential force;
+//! - (1a) bounds the force magnitude through `√(F_max² − F_maxT²)`; ergo
+//!   bounds the normal component by the limit itself.
+//!
+//! The defaults are Table II: pulling limits 0 N, pushing 98.1 N (human) and
+//! 137.3 N (robot), μ = 1.1, a 10 kg box. The problem goes to
+//! [`crate::qp::QpSolver`] with `N = 3K` variables and `M = 6 + 4K` rows for
+//! `K` contacts (aliases [`HandLoad2`], [`HandLoad4`], [`HandLoad8`]).
+
+use nalgebra::{Isometry3, SMatrix, SVector, Vector3};
+
+use crate::Real;
+use crate::qp::{QpError, QpSolver, Settings, Status};
+use crate::real::real;
+
+/// One contact of a hand on the object, in the object's frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact<T> {
+    /// Contact point (m).
+    pub point: Vector3<T>,
+    /// Surface normal pointing into the object (normalised).
+    pub normal: Vector3<T>,
+    /// Largest pushing force (N).
+    pub max_push: T,
+    /// Largest pulling force (N).
+    pub max_pull: T,
+    /// Friction coefficient μ.
+    pub friction: T,
+}
+
+impl<T: Real> Contact<T> {
+    /// A human hand with Table II's limits: push 98.1 N, pull 0 N, μ = 1.1.
+    pub fn human(point: Vector3<T>, normal: Vector3<T>) -> Self {
+        Self {
+            point,
+            normal,
+            max_push: real(98.1),
+            max_pull: T::zero(),
+            friction: real(1.1),
+        }
+    }
+
+    /// A robot hand with Table II's limits: push 137.3 N, pull 0 N, μ = 1.1.
+    pub fn robot(point: Vector3<T>, normal: Vector3<T>) -> Self {
+        Self {
+            max_push: real(137.3),
+            ..Self::human(point, normal)
+        }
+    }
+}
+
+/// The force one contact applies to the object.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactForce<T> {
+    /// Normal force `F_N` (N, positive pushing).
+    pub normal: T,
+    /// Tangential forces `F_T1`, `F_T2` (N).
+    pub tangential: [T; 2],
+    /// The force on the object in world axes (N).
+    pub force: Vector3<T>,
+}
+
+/// Why no force distribution was found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum HandLoadError {
+    /// The sizes do not fit `N = 3K`, `M = 6 + 4K`.
+    Size,
+    /// Bad data (a non-finite point or normal, a zero normal, a negative
+    /// limit or friction, a non-positive mass).
+    BadContact(usize),
+    /// Bad object data.
+    BadObject,
+    /// The QP refused its data.
+    Qp(QpError),
+    /// No distribution within the limits balances the object.
+    NoBalance,
+    /// The solver stopped without an answer.
+    Solver(Status),
+}
+
+/// The hand-load problem for `K` contacts, `N = 3K`, `M = 6 + 4K`.
+#[derive(Clone, Debug)]
+pub struct HandLoad<T, const K: usize, const N: usize, const M: usize> {
+    solver: QpSolver<T, N, M>,
+    bases: [[Vector3<T>; 3]; K],
+}
+
+/// Two contacts.
+pub type HandLoad2<T> = HandLoad<T, 2, 6, 14>;
+/// Four contacts.
+pub type HandLoad4<T> = HandLoad<T, 4, 12, 22>;
+/// Eight contacts.
+pub type HandLoad8<T> = HandLoad<T, 8, 24, 38>;
+
+impl<T: Real, const K: usize, const N: usize, const M: usize> HandLoad<T, K, N, M> {
+    /// The problem for an object of `mass` (kg) with its CoM at `com` (object
+    /// frame), posed at `pose` in the world, held at `contacts` (object
+    /// frame), under gravity `g` along −z of the world.
+    pub fn new(
+        pose: &Isometry3<T>,
+        com: &Vector3<T>,
+        mass: T,
+        g: T,
+        contacts: &[Contact<T>; K],
+    ) -> Result<Self, HandLoadError> {
+        if N != 3 * K || M != 6 + 4 * K {
+            return Err(HandLoadError::Size);
+        }
+        if !(mass > T::zero() && mass.is_finite() && g > T::zero() && g.is_finite())
+            || !com.iter().all(|x| x.is_finite())
+        {
+            return Err(HandLoadError::BadObject);
+        }
+        let c = pose * nalgebra::Point3::from(*com);
+        let mut bases = [[Vector3::zeros(); 3]; K];
+        let mut a = SMatrix::<T, M, N>::zeros();
+        let mut lower = SVector::<T, N>::repeat(-(T::one() / T::zero()));
+        let mut upper = SVector::<T, N>::repeat(T::one() / T::zero());
+        let mut row_lower = SVector::<T, M>::repeat(-(T::one() / T::zero()));
+        let mut row_upper = SVector::<T, M>::zeros();
+        let sqrt2: T = real(core::f64::consts::SQRT_2);
+        for (i, contact) in contacts.iter().enumerate() {
+            let finite = contact
+                .point
+                .iter()
+                .chain(contact.normal.iter())
+                .all(|x| x.is_finite());
+            let norm = contact.normal.norm();
+            let limits = [contact.max_push, contact.max_pull, contact.friction];
+            if !finite
+                || !(norm > T::zero())
+                || !limits.iter().all(|x| *x >= T::zero() && x.is_finite())
+            {
+                return Err(HandLoadError::BadContact(i));
+            }
+            let n = pose.rotation * (contact.normal / norm);
+            let (t1, t2) = tangents(&n);
+            bases[i] = [n, t1, t2];
+            let p = pose * nalgebra::Point3::from(contact.point);
+            let arm = p - c;
+            for (k, dir) in bases[i].iter().enumerate() {
+                let col = 3 * i + k;
+                let moment = arm.cross(dir);
+                for r in 0..3 {
+                    a[(r, col)] = dir[r];
+                    a[(3 + r, col)] = moment[r];
+                }
+            }
+            lower[3 * i] = -contact.max_pull;
+            upper[3 * i] = contact.max_push;
+            // |F_Tk| ≤ μ F_N / √2:  ±√2 F_Tk − μ F_N ≤ 0.
+            for k in 0..2 {
+                for (j, sign) in [T::one(), -T::one()].into_iter().enumerate() {
+                    let row = 6 + 4 * i + 2 * k + j;
+                    a[(row, 3 * i)] = -contact.friction;
+                    a[(row, 3 * i + 1 + k)] = sign * sqrt2;
+                }
+            }
+        }
+        let weight = mass * g;
+        for r in 0..6 {
+            row_lower[r] = if r == 2 { weight } else { T::zero() };
+            row_upper[r] = row_lower[r];
+        }
+        let h = SMatrix::<T, N, N>::identity() * real::<T>(2.0);
+        let solver = QpSolver::new(
+            &h,
+            &SVector::zeros(),
+            &lower,
+            &upper,
+            &a,
+            &row_lower,
+            &row_upper,
+            Settings::default(),
+        )
+        .map_err(HandLoadError::Qp)?;
+        Ok(Self { solver, bases })
+    }
+
+    /// Solves for the forces of every contact.
+    pub fn solve(&mut self) -> Result<[ContactForce<T>; K], HandLoadError> {
+        match self.solver.solve() {
+            Status::Solved => {}
+            Status::Infeasible => return Err(HandLoadError::NoBalance),
+            other => return Err(HandLoadError::Solver(other)),
+        }
+        let x = self.solver.solution();
+        Ok(core::array::from_fn(|i| {
+            let (n, t1, t2) = (x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+            let [bn, b1, b2] = self.bases[i];
+            ContactForce {
+                normal: n,
+                tangential: [t1, t2],
+                force: bn * n + b1 * t1 + b2 * t2,
+            }
+        }))
+    }
+
+    /// The underlying QP (its info, working set, …).
+    pub fn solver(&self) -> &QpSolver<T, N, M> {
+        &self.solver
+    }
+}
+
+/// Two unit tangents completing the unit normal `n` to a right-handed basis.
+fn tangents<T: Real>(n: &Vector3<T>) -> (Vector3<T>, Vector3<T>) {
+    // The coordinate axis least aligned with n.
+    let k = (0..3)
+        .min_by(|&a, &b| {
+            n[a].abs()
+                .partial_cmp(&n[b].abs())
+                .unwrap_or(core::cmp::Ordering::Equal)
+        })
+        .unwrap_or(0);
+    let e = Vector3::ith(k, T::one());
+    let t1 = (e - n * n.dot(&e)).normalize();
+    (t1, n.cross(&t1))
+}
