@@ -124,9 +124,8 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> HandLoad<T, K, N, 
         if N != 3 * K || M != 6 + 4 * K {
             return Err(HandLoadError::Size);
         }
-        if !(mass > T::zero() && mass.is_finite() && g > T::zero() && g.is_finite())
-            || !com.iter().all(|x| x.is_finite())
-        {
+        let object_ok = mass > T::zero() && mass.is_finite() && g > T::zero() && g.is_finite();
+        if !(object_ok && com.iter().all(|x| x.is_finite())) {
             return Err(HandLoadError::BadObject);
         }
         let c = pose * nalgebra::Point3::from(*com);
