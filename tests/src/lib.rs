@@ -332,6 +332,7 @@ pub mod random_qp {
     use nalgebra::{SMatrix, SVector};
 
     /// xorshift64* with a Box–Muller normal.
+    #[derive(Debug)]
     pub struct Rng(pub u64);
 
     impl Rng {
@@ -351,6 +352,7 @@ pub mod random_qp {
     }
 
     /// A generated problem: `min ½xᵀHx + fᵀx` s.t. `−∞ ≤ A x ≤ b_u`, no bounds.
+    #[derive(Debug)]
     pub struct RandomQp<const N: usize, const M: usize> {
         /// Hessian.
         pub h: SMatrix<f64, N, N>,
