@@ -414,3 +414,39 @@ pub mod random_qp {
         RandomQp { h, f: -g, a, bu, x }
     }
 }
+
+pub mod fuzz {
+    //! The bodies of the fuzz targets in `fuzz/`, shared with the stable
+    //! replay of their corpora (`tests/tests/fuzz_corpus.rs`).
+
+    use ergo_core::qp::{QpSolver, Settings, Status};
+    use nalgebra::{SMatrix, SVector};
+
+    /// Decodes a QP with 4 variables and 3 rows from little-endian f64s
+    /// (missing bytes are zero; `H` is symmetrised), solves it, warm-solves a
+    /// perturbed linear term, and checks that a status is always set.
+    pub fn qp(data: &[u8]) {
+        let mut values = data.chunks(8).map(|c| {
+            let mut b = [0u8; 8];
+            b[..c.len()].copy_from_slice(c);
+            f64::from_le_bytes(b)
+        });
+        let mut next = || values.next().unwrap_or(0.0);
+        let h = SMatrix::<f64, 4, 4>::from_fn(|_, _| next());
+        let h = (h + h.transpose()) * 0.5;
+        let f = SVector::<f64, 4>::from_fn(|_, _| next());
+        let l = SVector::<f64, 4>::from_fn(|_, _| next());
+        let u = SVector::<f64, 4>::from_fn(|_, _| next());
+        let a = SMatrix::<f64, 3, 4>::from_fn(|_, _| next());
+        let bl = SVector::<f64, 3>::from_fn(|_, _| next());
+        let bu = SVector::<f64, 3>::from_fn(|_, _| next());
+        let drift = SVector::<f64, 4>::from_fn(|_, _| next());
+        if let Ok(mut solver) = QpSolver::new(&h, &f, &l, &u, &a, &bl, &bu, Settings::default()) {
+            let status = solver.solve();
+            assert_ne!(status, Status::Unsolved);
+            if solver.update_linear(&(f + drift), &l, &u, &bl, &bu).is_ok() {
+                assert_ne!(solver.solve(), Status::Unsolved);
+            }
+        }
+    }
+}

@@ -11,6 +11,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use ergo_core::cop::{Stance, cop};
 use ergo_core::environment::Environment;
 use ergo_core::fatigue::{Fatigue, FatigueParams};
+use ergo_core::handload::{Contact, HandLoad2};
 use ergo_core::identification::{Selection, SescIdentification, select_poses};
 use ergo_core::kalman::{ComFilter, KalmanSettings};
 use ergo_core::kinematics::{Kinematics, Posture, Wrench};
@@ -22,6 +23,7 @@ use ergo_core::muscle::{ArmMuscles, muscular_manipulability};
 use ergo_core::overloading::{joint_torques, overloading_torques};
 use ergo_core::polygon::SupportPolygon;
 use ergo_core::presets::whole_body;
+use ergo_core::qp::{QpSolver, Settings as QpSettings, Status as QpStatus};
 use ergo_core::sesc::Sesc;
 use ergo_core::workspace::{ArmRange, scan};
 use ergo_tests::subject;
@@ -149,6 +151,51 @@ fn observation_kernels_do_not_allocate() {
             .step(&params, &SVector::repeat(10.0), 0.01)
             .expect("step");
         let _ = params.endurance(3, 10.0, 0.2, 0.9).expect("endurance");
+        // The QP solver, cold and warm, and the hand-load QP.
+        let h = nalgebra::Matrix3::new(4.0, 1.0, 0.0, 1.0, 3.0, 0.5, 0.0, 0.5, 2.0);
+        let a = nalgebra::Matrix2x3::new(1.0, 1.0, 1.0, 1.0, -1.0, 0.0);
+        let (lo, hi) = (
+            SVector::<f64, 3>::repeat(-1.0),
+            SVector::<f64, 3>::repeat(1.0),
+        );
+        let (bl, bu) = (
+            nalgebra::Vector2::new(0.5, -0.2),
+            nalgebra::Vector2::new(0.5, 0.2),
+        );
+        let mut qp = QpSolver::new(
+            &h,
+            &Vector3::new(1.0, -1.0, 0.5),
+            &lo,
+            &hi,
+            &a,
+            &bl,
+            &bu,
+            QpSettings::default(),
+        )
+        .expect("qp");
+        assert_eq!(qp.solve(), QpStatus::Solved);
+        qp.update_linear(&Vector3::new(0.8, -1.2, 0.4), &lo, &hi, &bl, &bu)
+            .expect("update");
+        assert_eq!(qp.solve(), QpStatus::Solved);
+        let side = |y: f64, robot: bool| {
+            let n = Vector3::new(0.0, -y.signum(), 0.0);
+            let p = Vector3::new(0.0, y, 0.0);
+            if robot {
+                Contact::robot(p, n)
+            } else {
+                Contact::human(p, n)
+            }
+        };
+        let contacts = [side(0.15, false), side(-0.15, false)];
+        let mut load = HandLoad2::new(
+            &nalgebra::Isometry3::identity(),
+            &Vector3::zeros(),
+            5.0,
+            9.81,
+            &contacts,
+        )
+        .expect("hand load");
+        let _ = load.solve().expect("balanced");
         // And the f32 path.
         let kin = Kinematics::compute(&sag, &Posture::zero()).expect("kin");
         let _ = kin.hand_jacobian(Side::Right).expect("jacobian");

@@ -1,0 +1,161 @@
+//! Bad QP data is refused with the offending entry named; arbitrary data
+//! never panics and always ends in a status.
+
+use ergo_core::qp::{QpData, QpError, QpSolver, Settings, Status};
+use nalgebra::{SMatrix, SVector};
+use proptest::prelude::*;
+
+type Qp = QpSolver<f64, 3, 2>;
+
+fn base() -> (
+    SMatrix<f64, 3, 3>,
+    SVector<f64, 3>,
+    SVector<f64, 3>,
+    SVector<f64, 3>,
+    SMatrix<f64, 2, 3>,
+    SVector<f64, 2>,
+    SVector<f64, 2>,
+) {
+    (
+        SMatrix::identity(),
+        SVector::from([1.0, -2.0, 0.5]),
+        SVector::repeat(-10.0),
+        SVector::repeat(10.0),
+        SMatrix::from_row_slice(&[1.0, 1.0, 0.0, 0.0, 1.0, -1.0]),
+        SVector::repeat(-1.0),
+        SVector::repeat(1.0),
+    )
+}
+
+fn build(
+    d: &(
+        SMatrix<f64, 3, 3>,
+        SVector<f64, 3>,
+        SVector<f64, 3>,
+        SVector<f64, 3>,
+        SMatrix<f64, 2, 3>,
+        SVector<f64, 2>,
+        SVector<f64, 2>,
+    ),
+) -> Result<Qp, QpError> {
+    Qp::new(
+        &d.0,
+        &d.1,
+        &d.2,
+        &d.3,
+        &d.4,
+        &d.5,
+        &d.6,
+        Settings::default(),
+    )
+}
+
+#[test]
+fn bad_data_is_named() {
+    let mut d = base();
+    d.0[(1, 2)] = f64::NAN;
+    assert_eq!(
+        build(&d).err(),
+        Some(QpError::NotFinite(QpData::Hessian(1, 2)))
+    );
+    let mut d = base();
+    d.0[(0, 2)] = 0.5;
+    assert_eq!(
+        build(&d).err(),
+        Some(QpError::NotSymmetric(QpData::Hessian(0, 2)))
+    );
+    let mut d = base();
+    d.0[(2, 2)] = -1.0;
+    assert_eq!(build(&d).err(), Some(QpError::Indefinite));
+    let mut d = base();
+    d.1[1] = f64::INFINITY;
+    assert_eq!(build(&d).err(), Some(QpError::NotFinite(QpData::Linear(1))));
+    let mut d = base();
+    d.2[0] = 11.0;
+    assert_eq!(
+        build(&d).err(),
+        Some(QpError::InvertedBounds(QpData::Bound(0)))
+    );
+    let mut d = base();
+    d.6[1] = f64::NEG_INFINITY;
+    assert_eq!(
+        build(&d).err(),
+        Some(QpError::NotFinite(QpData::RowBound(1)))
+    );
+    let mut d = base();
+    d.4[(1, 0)] = f64::NAN;
+    assert_eq!(
+        build(&d).err(),
+        Some(QpError::NotFinite(QpData::Rows(1, 0)))
+    );
+    let d = base();
+    let mut s = Settings::default();
+    s.max_iterations = 0;
+    assert_eq!(
+        Qp::new(&d.0, &d.1, &d.2, &d.3, &d.4, &d.5, &d.6, s).err(),
+        Some(QpError::BadSetting("max_iterations"))
+    );
+    let mut s = Settings::default();
+    s.primal_tolerance = -1.0;
+    assert_eq!(
+        Qp::new(&d.0, &d.1, &d.2, &d.3, &d.4, &d.5, &d.6, s).err(),
+        Some(QpError::BadSetting("primal_tolerance"))
+    );
+    // A refused update leaves the solver usable.
+    let mut qp = build(&base()).expect("problem");
+    assert!(
+        qp.update_linear(&SVector::repeat(f64::NAN), &d.2, &d.3, &d.5, &d.6)
+            .is_err()
+    );
+    assert_eq!(qp.solve(), Status::Solved);
+    // The iteration cap is a status.
+    let mut s = Settings::default();
+    s.max_iterations = 1;
+    let mut qp = Qp::new(
+        &d.0,
+        &SVector::from([-30.0, -30.0, 30.0]),
+        &d.2,
+        &d.3,
+        &d.4,
+        &d.5,
+        &d.6,
+        s,
+    )
+    .expect("problem");
+    assert_eq!(qp.solve(), Status::MaxIterations);
+}
+
+fn float() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        -10.0..10.0f64,
+        any::<f64>(),
+        Just(0.0),
+        Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY),
+        Just(f64::NAN),
+        Just(1e300),
+        Just(1e-300)
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1000))]
+
+    #[test]
+    fn arbitrary_data_never_panics(v in prop::collection::vec(float(), 9 + 3 + 3 + 3 + 6 + 2 + 2)) {
+        let h = SMatrix::<f64, 3, 3>::from_iterator(v[0..9].iter().copied());
+        let h = (h + h.transpose()) * 0.5;
+        let f = SVector::<f64, 3>::from_iterator(v[9..12].iter().copied());
+        let l = SVector::<f64, 3>::from_iterator(v[12..15].iter().copied());
+        let u = SVector::<f64, 3>::from_iterator(v[15..18].iter().copied());
+        let a = SMatrix::<f64, 2, 3>::from_iterator(v[18..24].iter().copied());
+        let bl = SVector::<f64, 2>::from_iterator(v[24..26].iter().copied());
+        let bu = SVector::<f64, 2>::from_iterator(v[26..28].iter().copied());
+        if let Ok(mut qp) = Qp::new(&h, &f, &l, &u, &a, &bl, &bu, Settings::default()) {
+            let status = qp.solve();
+            prop_assert_ne!(status, Status::Unsolved);
+            prop_assert_eq!(qp.info().status, status);
+            let _ = qp.solve();
+        }
+    }
+}
