@@ -7,83 +7,71 @@ use proptest::prelude::*;
 
 type Qp = QpSolver<f64, 3, 2>;
 
-fn base() -> (
-    SMatrix<f64, 3, 3>,
-    SVector<f64, 3>,
-    SVector<f64, 3>,
-    SVector<f64, 3>,
-    SMatrix<f64, 2, 3>,
-    SVector<f64, 2>,
-    SVector<f64, 2>,
-) {
-    (
-        SMatrix::identity(),
-        SVector::from([1.0, -2.0, 0.5]),
-        SVector::repeat(-10.0),
-        SVector::repeat(10.0),
-        SMatrix::from_row_slice(&[1.0, 1.0, 0.0, 0.0, 1.0, -1.0]),
-        SVector::repeat(-1.0),
-        SVector::repeat(1.0),
-    )
+/// The data of a small problem: H, f, l, u, A, b_l, b_u.
+struct Data {
+    h: SMatrix<f64, 3, 3>,
+    f: SVector<f64, 3>,
+    l: SVector<f64, 3>,
+    u: SVector<f64, 3>,
+    a: SMatrix<f64, 2, 3>,
+    bl: SVector<f64, 2>,
+    bu: SVector<f64, 2>,
 }
 
-fn build(
-    d: &(
-        SMatrix<f64, 3, 3>,
-        SVector<f64, 3>,
-        SVector<f64, 3>,
-        SVector<f64, 3>,
-        SMatrix<f64, 2, 3>,
-        SVector<f64, 2>,
-        SVector<f64, 2>,
-    ),
-) -> Result<Qp, QpError> {
-    Qp::new(
-        &d.0,
-        &d.1,
-        &d.2,
-        &d.3,
-        &d.4,
-        &d.5,
-        &d.6,
-        Settings::default(),
-    )
+fn base() -> Data {
+    Data {
+        h: SMatrix::identity(),
+        f: SVector::from([1.0, -2.0, 0.5]),
+        l: SVector::repeat(-10.0),
+        u: SVector::repeat(10.0),
+        a: SMatrix::from_row_slice(&[1.0, 1.0, 0.0, 0.0, 1.0, -1.0]),
+        bl: SVector::repeat(-1.0),
+        bu: SVector::repeat(1.0),
+    }
+}
+
+fn build_with(d: &Data, s: Settings<f64>) -> Result<Qp, QpError> {
+    Qp::new(&d.h, &d.f, &d.l, &d.u, &d.a, &d.bl, &d.bu, s)
+}
+
+fn build(d: &Data) -> Result<Qp, QpError> {
+    build_with(d, Settings::default())
 }
 
 #[test]
 fn bad_data_is_named() {
     let mut d = base();
-    d.0[(1, 2)] = f64::NAN;
+    d.h[(1, 2)] = f64::NAN;
     assert_eq!(
         build(&d).err(),
         Some(QpError::NotFinite(QpData::Hessian(1, 2)))
     );
     let mut d = base();
-    d.0[(0, 2)] = 0.5;
+    d.h[(0, 2)] = 0.5;
     assert_eq!(
         build(&d).err(),
         Some(QpError::NotSymmetric(QpData::Hessian(0, 2)))
     );
     let mut d = base();
-    d.0[(2, 2)] = -1.0;
+    d.h[(2, 2)] = -1.0;
     assert_eq!(build(&d).err(), Some(QpError::Indefinite));
     let mut d = base();
-    d.1[1] = f64::INFINITY;
+    d.f[1] = f64::INFINITY;
     assert_eq!(build(&d).err(), Some(QpError::NotFinite(QpData::Linear(1))));
     let mut d = base();
-    d.2[0] = 11.0;
+    d.l[0] = 11.0;
     assert_eq!(
         build(&d).err(),
         Some(QpError::InvertedBounds(QpData::Bound(0)))
     );
     let mut d = base();
-    d.6[1] = f64::NEG_INFINITY;
+    d.bu[1] = f64::NEG_INFINITY;
     assert_eq!(
         build(&d).err(),
         Some(QpError::NotFinite(QpData::RowBound(1)))
     );
     let mut d = base();
-    d.4[(1, 0)] = f64::NAN;
+    d.a[(1, 0)] = f64::NAN;
     assert_eq!(
         build(&d).err(),
         Some(QpError::NotFinite(QpData::Rows(1, 0)))
@@ -92,36 +80,30 @@ fn bad_data_is_named() {
     let mut s = Settings::default();
     s.max_iterations = 0;
     assert_eq!(
-        Qp::new(&d.0, &d.1, &d.2, &d.3, &d.4, &d.5, &d.6, s).err(),
+        build_with(&d, s).err(),
         Some(QpError::BadSetting("max_iterations"))
     );
     let mut s = Settings::default();
     s.primal_tolerance = -1.0;
     assert_eq!(
-        Qp::new(&d.0, &d.1, &d.2, &d.3, &d.4, &d.5, &d.6, s).err(),
+        build_with(&d, s).err(),
         Some(QpError::BadSetting("primal_tolerance"))
     );
     // A refused update leaves the solver usable.
-    let mut qp = build(&base()).expect("problem");
+    let mut qp = build(&d).expect("problem");
     assert!(
-        qp.update_linear(&SVector::repeat(f64::NAN), &d.2, &d.3, &d.5, &d.6)
+        qp.update_linear(&SVector::repeat(f64::NAN), &d.l, &d.u, &d.bl, &d.bu)
             .is_err()
     );
     assert_eq!(qp.solve(), Status::Solved);
     // The iteration cap is a status.
     let mut s = Settings::default();
     s.max_iterations = 1;
-    let mut qp = Qp::new(
-        &d.0,
-        &SVector::from([-30.0, -30.0, 30.0]),
-        &d.2,
-        &d.3,
-        &d.4,
-        &d.5,
-        &d.6,
-        s,
-    )
-    .expect("problem");
+    let steep = Data {
+        f: SVector::from([-30.0, -30.0, 30.0]),
+        ..base()
+    };
+    let mut qp = build_with(&steep, s).expect("problem");
     assert_eq!(qp.solve(), Status::MaxIterations);
 }
 
