@@ -97,8 +97,10 @@ fn bad_data_is_named() {
     );
     assert_eq!(qp.solve(), Status::Solved);
     // The iteration cap is a status.
-    let mut s = Settings::default();
-    s.max_iterations = 1;
+    let s = Settings {
+        max_iterations: 1,
+        ..Settings::default()
+    };
     let steep = Data {
         f: SVector::from([-30.0, -30.0, 30.0]),
         ..base()
