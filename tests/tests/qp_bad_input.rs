@@ -77,14 +77,18 @@ fn bad_data_is_named() {
         Some(QpError::NotFinite(QpData::Rows(1, 0)))
     );
     let d = base();
-    let mut s = Settings::default();
-    s.max_iterations = 0;
+    let s = Settings {
+        max_iterations: 0,
+        ..Settings::default()
+    };
     assert_eq!(
         build_with(&d, s).err(),
         Some(QpError::BadSetting("max_iterations"))
     );
-    let mut s = Settings::default();
-    s.primal_tolerance = -1.0;
+    let s = Settings {
+        primal_tolerance: -1.0,
+        ..Settings::default()
+    };
     assert_eq!(
         build_with(&d, s).err(),
         Some(QpError::BadSetting("primal_tolerance"))
