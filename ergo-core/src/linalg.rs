@@ -137,26 +137,29 @@ impl<T: Real, const P: usize> LeastSquares<T, P> {
 }
 
 /// The lower Cholesky factor `L` of a symmetric positive-definite `A = L Lᵀ`,
-/// or `None` if a pivot is not positive (or not finite).
+/// or `None` if a pivot is not positive (or not finite). Left-looking and
+/// column-oriented: every update is an axpy on a contiguous column.
 pub fn cholesky<T: Real, const P: usize>(a: &SMatrix<T, P, P>) -> Option<SMatrix<T, P, P>> {
-    let mut l = SMatrix::<T, P, P>::zeros();
+    let mut l = a.lower_triangle();
     for j in 0..P {
-        let mut d = a[(j, j)];
+        // Column j below the diagonal minus the contributions of columns k < j.
         for k in 0..j {
-            d -= l[(j, k)] * l[(j, k)];
+            let ljk = l[(j, k)];
+            if ljk != T::zero() {
+                let (left, mut right) = l.columns_range_pair_mut(k, j..);
+                let mut cj = right.column_mut(0);
+                cj.rows_range_mut(j..)
+                    .axpy(-ljk, &left.rows_range(j..), T::one());
+            }
         }
+        let d = l[(j, j)];
         if !(d > T::zero()) || !d.is_finite() {
             return None;
         }
         let d = d.sqrt();
-        l[(j, j)] = d;
-        for i in j + 1..P {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= l[(i, k)] * l[(j, k)];
-            }
-            l[(i, j)] = s / d;
-        }
+        let mut cj = l.column_mut(j);
+        cj[j] = d;
+        cj.rows_range_mut(j + 1..).unscale_mut(d);
     }
     Some(l)
 }

@@ -256,16 +256,20 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     upper: SVector<T, N>,
     row_lower: SVector<T, M>,
     row_upper: SVector<T, M>,
-    /// `H (+ εI) = Rᵀ R`: `r` upper triangular, `rinv = R⁻¹`.
-    r: SMatrix<T, N, N>,
+    /// `H (+ εI) = Rᵀ R`: `rinv = R⁻¹`.
     rinv: SMatrix<T, N, N>,
-    /// `A R⁻¹`.
-    ar: SMatrix<T, M, N>,
+    /// The rows of `M = [R⁻¹; A R⁻¹]` stored as columns, for contiguous
+    /// access: `R⁻ᵀ` and `(A R⁻¹)ᵀ`.
+    bound_rows: SMatrix<T, N, N>,
+    general_rows: SMatrix<T, N, M>,
     /// Proximal weight ε, zero when `H` is positive definite.
     eps: T,
     /// `M_k v0` for every constraint, `v0 = R⁻ᵀ f`.
     shift_bound: SVector<T, N>,
     shift_row: SVector<T, M>,
+    /// Whether each constraint is in the working set.
+    in_bound: [bool; N],
+    in_row: [bool; M],
     /// The working set: constraint, sign (+1 upper, −1 lower), equality.
     ws: [(Constraint, T, bool); N],
     len: usize,
@@ -302,12 +306,14 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             upper: *upper,
             row_lower: *row_lower,
             row_upper: *row_upper,
-            r: SMatrix::zeros(),
             rinv: SMatrix::zeros(),
-            ar: SMatrix::zeros(),
+            bound_rows: SMatrix::zeros(),
+            general_rows: SMatrix::zeros(),
             eps: T::zero(),
             shift_bound: SVector::zeros(),
             shift_row: SVector::zeros(),
+            in_bound: [false; N],
+            in_row: [false; M],
             ws: [(Constraint::Bound(0), T::one(), false); N],
             len: 0,
             l: SMatrix::identity(),
@@ -400,12 +406,19 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.h = sym;
         self.a = *a;
         self.eps = eps;
-        self.r = chol.transpose();
-        self.rinv = upper_inverse(&self.r);
-        self.ar = a * self.rinv;
+        self.rinv = upper_inverse(&chol.transpose());
+        self.bound_rows = self.rinv.transpose();
+        // Row i of A R⁻¹, stored as a column: R⁻ᵀ a_iᵀ (a lower-triangular product).
+        for i in 0..M {
+            let ai = a.row(i).transpose();
+            let col = lower_times(&self.bound_rows, &ai);
+            self.general_rows.set_column(i, &col);
+        }
         // The working set's factorisation depends on M: rebuild it.
         let kept = self.len;
         self.len = 0;
+        self.in_bound = [false; N];
+        self.in_row = [false; M];
         let ws = self.ws;
         for &(c, s, eq) in ws.iter().take(kept) {
             let _ = self.push(c, s, eq);
@@ -444,6 +457,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// Drops the working set: the next solve starts cold.
     pub fn reset(&mut self) {
         self.len = 0;
+        self.in_bound = [false; N];
+        self.in_row = [false; M];
     }
 
     fn bounds(&self, c: Constraint) -> (T, T) {
@@ -460,18 +475,14 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         }
     }
 
-    /// `m_c · v` for a row of `M = [R⁻¹; A R⁻¹]`.
-    fn dot(&self, c: Constraint, v: &SVector<T, N>) -> T {
+    /// A row of `M = [R⁻¹; A R⁻¹]`, as a column view.
+    fn row(
+        &self,
+        c: Constraint,
+    ) -> nalgebra::VectorView<'_, T, nalgebra::Const<N>, nalgebra::U1, nalgebra::Const<N>> {
         match c {
-            Constraint::Bound(i) => self.rinv.row(i).transpose().dot(v),
-            Constraint::Row(i) => self.ar.row(i).transpose().dot(v),
-        }
-    }
-
-    fn row(&self, c: Constraint) -> SVector<T, N> {
-        match c {
-            Constraint::Bound(i) => self.rinv.row(i).transpose(),
-            Constraint::Row(i) => self.ar.row(i).transpose(),
+            Constraint::Bound(i) => self.bound_rows.column(i),
+            Constraint::Row(i) => self.general_rows.column(i),
         }
     }
 
@@ -483,8 +494,18 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         b + s * self.shift(c)
     }
 
-    fn position(&self, c: Constraint) -> Option<usize> {
-        self.ws[..self.len].iter().position(|w| w.0 == c)
+    fn in_working_set(&self, c: Constraint) -> bool {
+        match c {
+            Constraint::Bound(i) => self.in_bound[i],
+            Constraint::Row(i) => self.in_row[i],
+        }
+    }
+
+    fn mark(&mut self, c: Constraint, member: bool) {
+        match c {
+            Constraint::Bound(i) => self.in_bound[i] = member,
+            Constraint::Row(i) => self.in_row[i] = member,
+        }
     }
 
     /// Appends a constraint to the working set and its factorisation; returns
@@ -492,11 +513,11 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// linearly dependent on `W`.
     fn push(&mut self, c: Constraint, s: T, eq: bool) -> Result<(), SVector<T, N>> {
         let n = self.len;
-        let mj = self.row(c) * s;
+        let mj = self.row(c);
         let mut y = SVector::<T, N>::zeros();
         for i in 0..n {
             let (ci, si, _) = self.ws[i];
-            let mut v = self.row(ci).dot(&mj) * si;
+            let mut v = self.row(ci).dot(&mj) * (si * s);
             for k in 0..i {
                 v -= self.l[(i, k)] * y[k];
             }
@@ -518,12 +539,14 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.ws[n] = (c, s, eq);
         self.lambda[n] = T::zero();
         self.len = n + 1;
+        self.mark(c, true);
         Ok(())
     }
 
     /// Removes working-set entry `i` and refactorises the entries after it.
     fn remove(&mut self, i: usize) {
         let n = self.len;
+        self.mark(self.ws[i].0, false);
         for k in i..n - 1 {
             self.ws[k] = self.ws[k + 1];
             self.lambda[k] = self.lambda[k + 1];
@@ -531,6 +554,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.len = i;
         let ws = self.ws;
         let lambda = self.lambda;
+        for w in &ws[i..n - 1] {
+            self.mark(w.0, false);
+        }
         for k in i..n - 1 {
             let (c, s, eq) = ws[k];
             if self.push(c, s, eq).is_err() {
@@ -610,9 +636,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// One strictly convex solve with linear term `f`.
     fn solve_inner(&mut self, f: &SVector<T, N>, iterations: &mut usize) -> Status {
         // v0 = R⁻ᵀ f and the shifts M v0.
-        let v0 = self.rinv.transpose() * f;
-        self.shift_bound = self.rinv * v0;
-        self.shift_row = self.ar * v0;
+        let v0 = self.bound_rows * f;
+        self.shift_bound = self.bound_rows.tr_mul(&v0);
+        self.shift_row = self.general_rows.tr_mul(&v0);
         if !self.prepare_working_set() {
             return Status::Infeasible;
         }
@@ -652,10 +678,10 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             let mut v = SVector::<T, N>::zeros();
             for i in 0..n {
                 let (c, s, _) = self.ws[i];
-                v -= self.row(c) * (self.lambda[i] * s);
+                v.axpy(-(self.lambda[i] * s), &self.row(c), T::one());
             }
-            self.x = self.rinv * (v - v0);
-            let Some((c, s)) = self.most_violated(&v, tol_p) else {
+            self.x = upper_times(&self.rinv, &(v - v0));
+            let Some((c, s)) = self.most_violated(tol_p) else {
                 return Status::Solved;
             };
             if let Err(y) = self.push(c, s, false) {
@@ -718,7 +744,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             .chain((0..M).map(Constraint::Row));
         for c in constraints {
             let (lo, hi) = self.bounds(c);
-            if lo == hi && self.position(c).is_none() && self.push(c, T::one(), true).is_err() {
+            if lo == hi && !self.in_working_set(c) && self.push(c, T::one(), true).is_err() {
                 // Dependent equality: consistent (redundant) or infeasible.
                 if !self.equality_consistent(c) {
                     self.infeasible[0] = c;
@@ -766,28 +792,40 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.infeasible_len = k;
     }
 
-    /// The constraint outside `W` violated most (by more than `tol`) at `v`,
-    /// with the sign of its violated side.
-    fn most_violated(&self, v: &SVector<T, N>, tol: T) -> Option<(Constraint, T)> {
+    /// The constraint outside `W` violated most (by more than `tol`) at the
+    /// current `x` (`M_k v − M_k v0 = a_k · x`), with the sign of its
+    /// violated side.
+    fn most_violated(&self, tol: T) -> Option<(Constraint, T)> {
         let mut worst: Option<(Constraint, T, T)> = None;
-        let constraints = (0..N)
-            .map(Constraint::Bound)
-            .chain((0..M).map(Constraint::Row));
-        for c in constraints {
-            let (lo, hi) = self.bounds(c);
-            if (lo == T::neg_infinity_or_min() && hi == T::infinity_or_max())
-                || self.position(c).is_some()
-            {
-                continue;
-            }
-            let mv = self.dot(c, v) - self.shift(c);
-            let (excess, sign) = if mv - hi > lo - mv {
-                (mv - hi, T::one())
+        let mut consider = |c: Constraint, value: T, lo: T, hi: T| {
+            let (excess, sign) = if value - hi > lo - value {
+                (value - hi, T::one())
             } else {
-                (lo - mv, -T::one())
+                (lo - value, -T::one())
             };
             if excess > tol && worst.is_none_or(|w| excess > w.2) {
                 worst = Some((c, sign, excess));
+            }
+        };
+        for i in 0..N {
+            if !self.in_bound[i] {
+                consider(
+                    Constraint::Bound(i),
+                    self.x[i],
+                    self.lower[i],
+                    self.upper[i],
+                );
+            }
+        }
+        let ax = self.a * self.x;
+        for i in 0..M {
+            if !self.in_row[i] {
+                consider(
+                    Constraint::Row(i),
+                    ax[i],
+                    self.row_lower[i],
+                    self.row_upper[i],
+                );
             }
         }
         worst.map(|w| (w.0, w.1))
@@ -848,18 +886,41 @@ fn check_bounds<T: Real>(lo: T, hi: T, what: QpData) -> Result<(), QpError> {
     Ok(())
 }
 
-/// The inverse of an upper-triangular matrix with a non-zero diagonal.
+/// The inverse of an upper-triangular matrix with a non-zero diagonal, by
+/// column back-substitution (axpys on contiguous columns).
 fn upper_inverse<T: Real, const N: usize>(r: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
     let mut inv = SMatrix::<T, N, N>::zeros();
     for j in 0..N {
-        inv[(j, j)] = T::one() / r[(j, j)];
-        for i in (0..j).rev() {
-            let mut s = T::zero();
-            for k in i + 1..=j {
-                s += r[(i, k)] * inv[(k, j)];
+        let mut b = inv.column_mut(j);
+        b[j] = T::one();
+        for k in (0..=j).rev() {
+            let xk = b[k] / r[(k, k)];
+            b[k] = xk;
+            if k > 0 && xk != T::zero() {
+                b.rows_range_mut(0..k)
+                    .axpy(-xk, &r.column(k).rows_range(0..k), T::one());
             }
-            inv[(i, j)] = -s / r[(i, i)];
         }
     }
     inv
+}
+
+/// `U v` for an upper-triangular `U`: column axpys over the non-zero part.
+fn upper_times<T: Real, const N: usize>(u: &SMatrix<T, N, N>, v: &SVector<T, N>) -> SVector<T, N> {
+    let mut out = SVector::<T, N>::zeros();
+    for k in 0..N {
+        out.rows_range_mut(0..=k)
+            .axpy(v[k], &u.column(k).rows_range(0..=k), T::one());
+    }
+    out
+}
+
+/// `L v` for a lower-triangular `L`: column axpys over the non-zero part.
+fn lower_times<T: Real, const N: usize>(l: &SMatrix<T, N, N>, v: &SVector<T, N>) -> SVector<T, N> {
+    let mut out = SVector::<T, N>::zeros();
+    for k in 0..N {
+        out.rows_range_mut(k..)
+            .axpy(v[k], &l.column(k).rows_range(k..), T::one());
+    }
+    out
 }
