@@ -14,7 +14,7 @@ use ergo_core::kinematics::Kinematics;
 use ergo_core::model::{BodyModel, Side};
 use ergo_core::presets::{sagittal, whole_body};
 use ergo_core::real;
-use nalgebra::Vector3;
+use nalgebra::{SVector, Vector3};
 
 mod workloads;
 use workloads::*;
@@ -88,6 +88,37 @@ fn run<T: Real, const N: usize, const P: usize>(
     }
 }
 
+const QP: [&str; 4] = [
+    "qp_cold_20x40",
+    "qp_warm_20x40",
+    "hand_load_4",
+    "hand_load_8",
+];
+
+fn run_qp<T: Real>(kernel: &str) {
+    use workloads::qp::*;
+    let mut ws = workspace::<T>();
+    match kernel {
+        "qp_cold_20x40" => {
+            let data = problem::<T>(1);
+            let _ = measure(|| cold(&mut ws, black_box(&data)));
+        }
+        "qp_warm_20x40" => {
+            // A jitter of the linear term (σ = 0.1) that changes the active set.
+            let (_, f, _, bu) = problem::<T>(0);
+            let f = f + SVector::<T, N>::from_fn(|i, _| real(0.1 * ((i as f64) * 2.7).sin()));
+            let _ = measure(|| warm(&mut ws, black_box(&f), &bu));
+        }
+        "hand_load_4" => {
+            let _ = measure(hand_load_4::<T>);
+        }
+        "hand_load_8" => {
+            let _ = measure(hand_load_8::<T>);
+        }
+        other => panic!("unknown kernel {other}; try `list`"),
+    }
+}
+
 const CAPACITY: [&str; 5] = [
     "manipulability_6x7",
     "manipulability_3x4",
@@ -133,6 +164,9 @@ fn main() {
             for k in CAPACITY {
                 println!("capacity {scalar} {k}");
             }
+            for k in QP {
+                println!("qp {scalar} {k}");
+            }
         }
         for preset in ["sagittal", "whole_body"] {
             for scalar in ["f64", "f32"] {
@@ -150,6 +184,8 @@ fn main() {
     let a32 = Anthropometry::<f32>::de_leva(Sex::Male, 75.0, 1.80).expect("anthropometry");
     match (preset.as_str(), scalar.as_str()) {
         ("capacity", "f64") => run_capacity::<f64>(kernel),
+        ("qp", "f64") => run_qp::<f64>(kernel),
+        ("qp", "f32") => run_qp::<f32>(kernel),
         ("capacity", "f32") => run_capacity::<f32>(kernel),
         ("sagittal", "f64") => run::<f64, 5, 12>(
             kernel,

@@ -264,9 +264,13 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     general_rows: SMatrix<T, N, M>,
     /// Proximal weight ε, zero when `H` is positive definite.
     eps: T,
-    /// `M_k v0` for every constraint, `v0 = R⁻ᵀ f`.
-    shift_bound: SVector<T, N>,
-    shift_row: SVector<T, M>,
+    /// `v0 = R⁻ᵀ f` of the current solve.
+    v0: SVector<T, N>,
+    /// `A x` of the last primal point (computed with it).
+    ax: SVector<T, M>,
+    /// The signed shifted bound `b_i` of each working-set entry (see
+    /// `signed_bound`), cached when the entry joins or `v0` changes.
+    ws_bound: SVector<T, N>,
     /// Whether each constraint is in the working set.
     in_bound: [bool; N],
     in_row: [bool; M],
@@ -310,8 +314,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             bound_rows: SMatrix::zeros(),
             general_rows: SMatrix::zeros(),
             eps: T::zero(),
-            shift_bound: SVector::zeros(),
-            shift_row: SVector::zeros(),
+            v0: SVector::zeros(),
+            ax: SVector::zeros(),
+            ws_bound: SVector::zeros(),
             in_bound: [false; N],
             in_row: [false; M],
             ws: [(Constraint::Bound(0), T::one(), false); N],
@@ -432,6 +437,30 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         &self.settings
     }
 
+    /// The problem data: `H`, `f`, `l`, `u`, `A`, `b_l`, `b_u`.
+    #[allow(clippy::type_complexity)]
+    pub fn problem(
+        &self,
+    ) -> (
+        &SMatrix<T, N, N>,
+        &SVector<T, N>,
+        &SVector<T, N>,
+        &SVector<T, N>,
+        &SMatrix<T, M, N>,
+        &SVector<T, M>,
+        &SVector<T, M>,
+    ) {
+        (
+            &self.h,
+            &self.f,
+            &self.lower,
+            &self.upper,
+            &self.a,
+            &self.row_lower,
+            &self.row_upper,
+        )
+    }
+
     /// The solution of the last solve.
     pub fn solution(&self) -> &SVector<T, N> {
         &self.x
@@ -468,11 +497,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         }
     }
 
+    /// `m_c · v0`: how far the change of variables moves constraint `c`.
     fn shift(&self, c: Constraint) -> T {
-        match c {
-            Constraint::Bound(i) => self.shift_bound[i],
-            Constraint::Row(i) => self.shift_row[i],
-        }
+        self.row(c).dot(&self.v0)
     }
 
     /// A row of `M = [R⁻¹; A R⁻¹]`, as a column view.
@@ -488,7 +515,11 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
 
     /// The signed shifted bound `b` of working-set entry `i`: `s m·v ≤ b`.
     fn signed_bound(&self, i: usize) -> T {
-        let (c, s, _) = self.ws[i];
+        self.ws_bound[i]
+    }
+
+    /// Computes `b = (u or −l) + s m_c·v0` for the constraint `c` with sign `s`.
+    fn bound_of(&self, c: Constraint, s: T) -> T {
         let (lo, hi) = self.bounds(c);
         let b = if s > T::zero() { hi } else { -lo };
         b + s * self.shift(c)
@@ -537,6 +568,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.l[(n, n)] = T::one();
         self.dg[n] = d;
         self.ws[n] = (c, s, eq);
+        self.ws_bound[n] = self.bound_of(c, s);
         self.lambda[n] = T::zero();
         self.len = n + 1;
         self.mark(c, true);
@@ -635,10 +667,13 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
 
     /// One strictly convex solve with linear term `f`.
     fn solve_inner(&mut self, f: &SVector<T, N>, iterations: &mut usize) -> Status {
-        // v0 = R⁻ᵀ f and the shifts M v0.
-        let v0 = self.bound_rows * f;
-        self.shift_bound = self.bound_rows.tr_mul(&v0);
-        self.shift_row = self.general_rows.tr_mul(&v0);
+        // v0 = R⁻ᵀ f; the shifts m_c · v0 are needed only for the working set.
+        let v0 = lower_times(&self.bound_rows, f);
+        self.v0 = v0;
+        for i in 0..self.len {
+            let (c, s, _) = self.ws[i];
+            self.ws_bound[i] = self.bound_of(c, s);
+        }
         if !self.prepare_working_set() {
             return Status::Infeasible;
         }
@@ -795,7 +830,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// The constraint outside `W` violated most (by more than `tol`) at the
     /// current `x` (`M_k v − M_k v0 = a_k · x`), with the sign of its
     /// violated side.
-    fn most_violated(&self, tol: T) -> Option<(Constraint, T)> {
+    fn most_violated(&mut self, tol: T) -> Option<(Constraint, T)> {
+        self.ax = self.a * self.x;
         let mut worst: Option<(Constraint, T, T)> = None;
         let mut consider = |c: Constraint, value: T, lo: T, hi: T| {
             let (excess, sign) = if value - hi > lo - value {
