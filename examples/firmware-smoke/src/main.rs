@@ -18,6 +18,7 @@ use ergo_core::anthropometry::{Anthropometry, Sex};
 use ergo_core::cop::{Stance, cop};
 use ergo_core::environment::Environment;
 use ergo_core::fatigue::{Fatigue, FatigueParams};
+use ergo_core::handload::{Contact, HandLoad4};
 use ergo_core::kalman::{ComFilter, KalmanSettings};
 use ergo_core::kinematics::{Kinematics, Posture};
 use ergo_core::load::{HandLoads, Tool};
@@ -89,6 +90,35 @@ fn arm_capacity() -> Result<(f32, f32, f32, f32), ergo_core::Error> {
     Ok((m, best.max, fatigue.u()[0], endurance))
 }
 
+/// The hand-load QP (vanderspaa2020 eq. 1) of a 10 kg box held by two
+/// human and two robot hands, solved by the active-set QP: returns the total
+/// vertical force, which must equal the weight.
+fn hand_load() -> Result<f32, ergo_core::handload::HandLoadError> {
+    let side = |p: [f32; 3], n: [f32; 3], robot: bool| {
+        let (p, n) = (Vector3::from(p), Vector3::from(n));
+        if robot {
+            Contact::robot(p, n)
+        } else {
+            Contact::human(p, n)
+        }
+    };
+    let contacts = [
+        side([0.0, 0.15, 0.05], [0.0, -1.0, 0.0], false),
+        side([0.0, -0.15, 0.05], [0.0, 1.0, 0.0], false),
+        side([0.15, 0.0, -0.05], [-1.0, 0.0, 0.0], true),
+        side([-0.15, 0.0, -0.05], [1.0, 0.0, 0.0], true),
+    ];
+    let mut qp = HandLoad4::new(
+        &nalgebra::Isometry3::identity(),
+        &Vector3::zeros(),
+        10.0,
+        9.81,
+        &contacts,
+    )?;
+    let forces = qp.solve()?;
+    Ok(forces.iter().map(|f| f.force.z).sum())
+}
+
 #[entry]
 fn main() -> ! {
     let result = core::hint::black_box(shoulder_overloading());
@@ -118,7 +148,17 @@ fn main() -> ! {
             false
         }
     };
-    debug::exit(if ok && capacity {
+    let balanced = match core::hint::black_box(hand_load()) {
+        Ok(fz) => {
+            hprintln!("hand load: hands lift {} N of 98.1 N", fz);
+            (fz - 98.1).abs() < 1e-2
+        }
+        Err(e) => {
+            hprintln!("hand load failed: {:?}", e);
+            false
+        }
+    };
+    debug::exit(if ok && capacity && balanced {
         debug::EXIT_SUCCESS
     } else {
         debug::EXIT_FAILURE
