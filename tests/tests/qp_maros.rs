@@ -1,4 +1,5 @@
-//! The small Maros–Meszaros problems (`shared/data/qp/maros-meszaros-small/`):
+//! The small Maros–Meszaros problems (`tests/data/qp/maros-meszaros-small/`,
+//! a copy of the project's `shared/data/qp/maros-meszaros-small/`):
 //! every one solved to a relative objective error ≤ 1e-8 with primal and
 //! dual residuals ≤ 1e-9, singular-H ones included, KKT checked.
 
@@ -21,9 +22,7 @@ struct Problem {
 }
 
 fn load(name: &str) -> Problem {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/data/qp/maros-meszaros-small")
-        .join(format!("{name}.json"));
+    let path = ergo_tests::oracle::data_path("qp/maros-meszaros-small").join(format!("{name}.json"));
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     serde_json::from_str(&text).expect("json")
 }
