@@ -22,7 +22,8 @@ struct Problem {
 }
 
 fn load(name: &str) -> Problem {
-    let path = ergo_tests::oracle::data_path("qp/maros-meszaros-small").join(format!("{name}.json"));
+    let path =
+        ergo_tests::oracle::data_path("qp/maros-meszaros-small").join(format!("{name}.json"));
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     serde_json::from_str(&text).expect("json")
 }
