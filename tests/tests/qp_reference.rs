@@ -2,7 +2,7 @@
 //! written by `tests/refgen/qp_ref.py`): random problems and the hand-load
 //! QP of vanderspaa2020 eq. 1; plus warm starts and infeasibility.
 
-use ergo_core::handload::{Contact, HandLoad4, HandLoad8, HandLoadError};
+use ergo_core::handload::{Contact, HandLoad, HandLoad4, HandLoadError};
 use ergo_core::qp::{Constraint, QpSolver, Settings, Status};
 use ergo_tests::oracle::load;
 use ergo_tests::random_qp::{Rng, generate};
@@ -110,6 +110,27 @@ fn check_hand_load(x: Vec<f64>, case: &HandLoadCase) {
     }
 }
 
+/// Solves a case with `K` contacts; checks it against both references and
+/// the balance of the weight.
+fn check_case<const K: usize, const N: usize, const M: usize>(case: &HandLoadCase) {
+    let mut p = HandLoad::<f64, K, N, M>::new(
+        &pose(case),
+        &Vector3::from(case.com),
+        case.mass,
+        case.gravity,
+        &contacts::<K>(case),
+    )
+    .expect("problem");
+    let forces = p.solve().expect("balanced");
+    let x = forces
+        .iter()
+        .flat_map(|f| [f.normal, f.tangential[0], f.tangential[1]])
+        .collect();
+    check_hand_load(x, case);
+    let total = forces.iter().fold(Vector3::zeros(), |s, f| s + f.force);
+    assert!((total - Vector3::z() * case.mass * case.gravity).norm() < 1e-9);
+}
+
 #[test]
 fn hand_load_matches_daqp_and_quadprog() {
     let data: Reference = load("qp/reference.json");
@@ -119,43 +140,8 @@ fn hand_load_matches_daqp_and_quadprog() {
             .find(|c| c.name == name)
             .expect("case")
     };
-    let four = case("four");
-    let mut p = HandLoad4::new(
-        &pose(four),
-        &Vector3::from(four.com),
-        four.mass,
-        four.gravity,
-        &contacts::<4>(four),
-    )
-    .expect("problem");
-    let forces = p.solve().expect("balanced");
-    check_hand_load(
-        forces
-            .iter()
-            .flat_map(|f| [f.normal, f.tangential[0], f.tangential[1]])
-            .collect(),
-        four,
-    );
-    // The forces balance the weight.
-    let total = forces.iter().fold(Vector3::zeros(), |s, f| s + f.force);
-    assert!((total - Vector3::z() * 98.1).norm() < 1e-9);
-    let eight = case("eight");
-    let mut p = HandLoad8::new(
-        &pose(eight),
-        &Vector3::from(eight.com),
-        eight.mass,
-        eight.gravity,
-        &contacts::<8>(eight),
-    )
-    .expect("problem");
-    let forces = p.solve().expect("balanced");
-    check_hand_load(
-        forces
-            .iter()
-            .flat_map(|f| [f.normal, f.tangential[0], f.tangential[1]])
-            .collect(),
-        eight,
-    );
+    check_case::<4, 12, 22>(case("four"));
+    check_case::<8, 24, 38>(case("eight"));
     let top = case("top_only");
     assert!(top.daqp.is_none(), "DAQP finds no distribution either");
     let mut p = HandLoad4::new(
