@@ -82,6 +82,8 @@ pub enum Input {
     Muscle(&'static str, usize),
     /// A muscle activation.
     Activation(usize),
+    /// A setting of the posture optimiser, by name.
+    Optimiser(&'static str),
 }
 
 impl fmt::Display for Input {
@@ -124,6 +126,7 @@ impl fmt::Display for Input {
             Input::Calibration(i) => write!(f, "calibration pair {i}"),
             Input::Muscle(s, i) => write!(f, "`{s}` of muscle {i}"),
             Input::Activation(i) => write!(f, "activation of muscle {i}"),
+            Input::Optimiser(s) => write!(f, "optimiser setting `{s}`"),
         }
     }
 }

@@ -364,6 +364,32 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         &self.base_rotation
     }
 
+    /// Moves the base so that `link` has world orientation `rotation` and
+    /// its origin is at `origin`, keeping the joint angles: `R0 = R_W R_bᵀ`,
+    /// `x0 = o_W − R0 o_b` for the link's pose `(R_b, o_b)` in Σ0. This is
+    /// how a standing body is posed: the supporting foot stays where it is
+    /// and the pelvis follows the legs. Costs no forward pass, since the
+    /// state is kept in Σ0.
+    pub fn anchor(
+        &mut self,
+        link: LinkId,
+        rotation: &Matrix3<T>,
+        origin: &Vector3<T>,
+    ) -> Result<(), Error> {
+        finite_all(rotation, Input::BaseOrientation)?;
+        finite_all(origin, Input::BasePosition)?;
+        let (r_b, o_b) = match link {
+            LinkId::Base => (Matrix3::identity(), Vector3::zeros()),
+            LinkId::Joint(i) => match self.in_base(i) {
+                Some((r, o)) => (*r, *o),
+                None => return Err(Error::OutOfRange(Input::JointParent(i))),
+            },
+        };
+        self.base_rotation = rotation * r_b.transpose();
+        self.base_position = origin - self.base_rotation * o_b;
+        Ok(())
+    }
+
     /// Rotation and origin of a link moved by joint `i`, in the base frame Σ0.
     pub fn in_base(&self, i: usize) -> Option<(&Matrix3<T>, &Vector3<T>)> {
         Some((self.rotation.get(i)?, self.origin.get(i)?))

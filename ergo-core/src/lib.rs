@@ -76,6 +76,7 @@ pub mod load;
 pub mod manipulability;
 pub mod model;
 pub mod muscle;
+pub mod optimal_posture;
 pub mod overloading;
 pub mod polygon;
 pub mod presets;

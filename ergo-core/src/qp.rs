@@ -732,8 +732,11 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                     }
                 }
                 let p = -z;
+                // Entries at rounding level are zero: a certificate whose
+                // other entries are all non-negative proves infeasibility.
+                let noise = tol_d * p.amax().max(T::one());
                 let block = (0..n)
-                    .filter(|&i| !self.ws[i].2 && p[i] < T::zero())
+                    .filter(|&i| !self.ws[i].2 && p[i] < -noise)
                     .map(|i| (i, -self.lambda[i] / p[i]))
                     .fold(None, |best: Option<(usize, T)>, (i, t)| match best {
                         Some((_, bt)) if bt <= t => best,
