@@ -40,8 +40,9 @@
 //! derivative of every contact Jacobian transpose (second-order kinematics)
 //! and that of `M̃` the derivatives of `J⁺`, the moment arms, the Hill
 //! curves and an eigenvalue ratio; differences of one evaluation routine
-//! keep every constraint consistent with its value. The tests check them
-//! against the analytic hand and CoM Jacobians.
+//! keep every constraint consistent with its value. The tests check the
+//! optima they lead to against scipy's SLSQP on the same problem built with
+//! Pinocchio (`tests/refgen/posture_ref.py`).
 //!
 //! **Cost.** Each iteration: `N + 1` evaluations (forward kinematics, eq. 8,
 //! the CoP, and `M̃` on the four-joint arm), one QP, at most
@@ -944,7 +945,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
             }
             let merit = f + rho * viol;
             let slope = grad.dot(&d) - rho * viol;
-            match self.line_search(ev, &x, &d, merit, slope, rho)? {
+            match self.line_search(ev, &x, &d, &jr, merit, slope, rho)? {
                 Some(y) => x = y,
                 None => {
                     status = Status::Stalled;
@@ -997,28 +998,65 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         }
     }
 
-    /// Armijo backtracking on the ℓ1 merit function.
+    /// Armijo backtracking on the ℓ1 merit function. When the full step is
+    /// rejected, a second-order correction is tried first (Nocedal & Wright
+    /// §18.3): the QP again with its rows shifted by the linearisation error
+    /// at `x + d`, against the Maratos effect near curved active constraints.
+    #[allow(clippy::too_many_arguments)]
     fn line_search(
         &mut self,
         ev: &mut Evaluator<'_, '_, T, N, M>,
         x: &Point<T, N, M>,
         d: &SVector<T, N>,
+        jr: &SMatrix<T, M, N>,
         merit: T,
         slope: T,
         rho: T,
     ) -> Result<Option<Point<T, N, M>>, Error> {
-        let mut alpha = T::one();
         let c1: T = real(1e-4);
-        let half: T = real(0.5);
-        for _ in 0..=self.settings.max_backtracks {
-            let y = ev.eval(&(x.q + d * alpha))?;
+        let accepts = |ev: &Evaluator<'_, '_, T, N, M>, y: &Point<T, N, M>, alpha: T| {
             let (viol, _) = ev.rows.violation(&y.rows);
-            if ev.objective(&y) + rho * viol <= merit + c1 * alpha * slope.min(T::zero()) {
+            ev.objective(y) + rho * viol <= merit + c1 * alpha * slope.min(T::zero())
+        };
+        let full = ev.eval(&(x.q + d))?;
+        if accepts(ev, &full, T::one()) {
+            return Ok(Some(full));
+        }
+        if let Some(d2) = self.correction(ev, &full, d, jr) {
+            let y = ev.eval(&(x.q + d2))?;
+            if accepts(ev, &y, T::one()) {
                 return Ok(Some(y));
             }
-            alpha *= half;
+        }
+        let mut alpha = T::one();
+        for _ in 0..self.settings.max_backtracks {
+            alpha *= real(0.5);
+            let y = ev.eval(&(x.q + d * alpha))?;
+            if accepts(ev, &y, alpha) {
+                return Ok(Some(y));
+            }
         }
         Ok(None)
+    }
+
+    /// The second-order correction step: the last QP with row bounds
+    /// `b − c(x + d) + G d`.
+    fn correction(
+        &mut self,
+        ev: &Evaluator<'_, '_, T, N, M>,
+        y: &Point<T, N, M>,
+        d: &SVector<T, N>,
+        jr: &SMatrix<T, M, N>,
+    ) -> Option<SVector<T, N>> {
+        let shift = jr * d - y.rows;
+        let (_, f, lower, upper, ..) = self.qp.problem();
+        let (f, lower, upper) = (*f, *lower, *upper);
+        let row_lower = ev.rows.lower + shift;
+        let row_upper = ev.rows.upper + shift;
+        self.qp
+            .update_linear(&f, &lower, &upper, &row_lower, &row_upper)
+            .ok()?;
+        (self.qp.solve() == qp::Status::Solved).then(|| *self.qp.solution())
     }
 
     /// A Gauss–Newton step on the squared violation, bounds only. `None` if
