@@ -274,6 +274,11 @@ pub struct Problem<'a, T, const N: usize> {
     pub part_box: Option<PartBox<T>>,
     /// The manipulability constraint or term, if any.
     pub capacity: Option<ArmCapacity<'a, T>>,
+    /// Further start postures for a cold solve (joint angles). The method is
+    /// local: the problem has several local optima (for the sagittal model
+    /// e.g. a squat, a stoop and an upright stance), and the result is the
+    /// best one reached from the start and these.
+    pub seeds: &'a [SVector<T, N>],
 }
 
 impl<'a, T: Real, const N: usize> Problem<'a, T, N> {
@@ -300,6 +305,7 @@ impl<'a, T: Real, const N: usize> Problem<'a, T, N> {
             cop_margin: real(0.02),
             part_box: None,
             capacity: None,
+            seeds: &[],
         }
     }
 
@@ -314,6 +320,11 @@ impl<'a, T: Real, const N: usize> Problem<'a, T, N> {
             )?;
             if self.lower[i] > self.upper[i] {
                 return Err(Error::OutOfRange(Input::JointAngle(i)));
+            }
+        }
+        for seed in self.seeds {
+            if let Some(i) = seed.iter().position(|q| !q.is_finite()) {
+                return Err(Error::NotFinite(Input::JointAngle(i)));
             }
         }
         if !(self.cop_margin >= T::zero()) {
@@ -765,6 +776,24 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
     }
 }
 
+/// Whether `x` beats `best`: feasible before infeasible, then the lower
+/// objective (feasible) or the lower violation (infeasible).
+fn better<T: Real, const N: usize, const M: usize>(
+    ev: &Evaluator<'_, '_, T, N, M>,
+    x: &Point<T, N, M>,
+    best: Option<&Point<T, N, M>>,
+    tol: T,
+) -> bool {
+    let Some(b) = best else { return true };
+    let (vx, vb) = (ev.rows.violation(&x.rows).1, ev.rows.violation(&b.rows).1);
+    match (vx <= tol, vb <= tol) {
+        (true, false) => true,
+        (false, true) => false,
+        (true, true) => ev.objective(x) < ev.objective(b),
+        (false, false) => vx < vb,
+    }
+}
+
 /// The posture optimiser and its warm-start state. `N` joints, `M` QP rows:
 /// 6 for the foot closure in double support, one per edge of the support
 /// polygon (4 for one foot, up to 8 for two), 3 for the part box, 1 for the
@@ -816,12 +845,28 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
     /// Optimises the posture of `problem`'s worker, who stands as in
     /// `start` (the current posture, e.g. from the suit): the weights, the
     /// feet and the support polygon come from it. Joint angles outside the
-    /// bounds are clamped to them first.
+    /// bounds are clamped to them first. The budget is
+    /// [`Settings::max_iterations`] per start (the start or the previous
+    /// solution, then each of [`Problem::seeds`] on a cold start).
     pub fn solve(
         &mut self,
         problem: &Problem<'_, T, N>,
         start: &Posture<T, N>,
         mode: Start,
+    ) -> Result<Solution<T, N>, Error> {
+        let budget = self.settings.max_iterations * (1 + problem.seeds.len());
+        self.solve_within(problem, start, mode, budget)
+    }
+
+    /// [`Optimizer::solve`] within at most `budget` SQP iterations in all
+    /// (anytime mode): when it runs out, the best feasible posture found so
+    /// far is returned with [`Status::BudgetExhausted`].
+    pub fn solve_within(
+        &mut self,
+        problem: &Problem<'_, T, N>,
+        start: &Posture<T, N>,
+        mode: Start,
+        budget: usize,
     ) -> Result<Solution<T, N>, Error> {
         start.validate()?;
         let mut ev = Evaluator::<T, N, M>::new(problem, start)?;
@@ -831,15 +876,54 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         let clamp = |q: &SVector<T, N>| {
             SVector::from_fn(|i, _| q[i].clamp(problem.lower[i], problem.upper[i]))
         };
-        let q0 = match (mode, self.previous) {
-            (Start::Warm, Some(q)) => clamp(&q),
-            _ => {
-                self.qp.reset();
-                clamp(&start.q)
-            }
+        let (first, seeds) = match (mode, self.previous) {
+            (Start::Warm, Some(q)) => (clamp(&q), &[][..]),
+            _ => (clamp(&start.q), problem.seeds),
         };
-        let x0 = ev.eval(&q0)?;
-        let (status, x, info) = self.iterate(&mut ev, x0)?;
+        if mode == Start::Cold {
+            self.qp.reset();
+        }
+        let mut best: Option<(Status, Point<T, N, M>)> = None;
+        let mut info = Info {
+            iterations: 0,
+            evaluations: 0,
+            qp_iterations: 0,
+            feasible: false,
+            violation: T::zero(),
+        };
+        for (k, q0) in core::iter::once(first)
+            .chain(seeds.iter().map(clamp))
+            .enumerate()
+        {
+            let cap = self.settings.max_iterations.min(budget - info.iterations);
+            if cap == 0 {
+                break;
+            }
+            if k > 0 {
+                self.qp.reset();
+            }
+            let x0 = ev.eval(&q0)?;
+            let (status, x, run) = self.iterate(&mut ev, x0, cap)?;
+            info.iterations += run.iterations;
+            info.qp_iterations += run.qp_iterations;
+            if better(
+                &ev,
+                &x,
+                best.as_ref().map(|b| &b.1),
+                self.settings.feasibility_tolerance,
+            ) {
+                best = Some((status, x));
+                info.feasible = run.feasible;
+                info.violation = run.violation;
+            }
+        }
+        let Some((mut status, x)) = best else {
+            return Err(Error::OutOfRange(Input::Optimiser("budget")));
+        };
+        if status == Status::Converged && info.iterations >= budget && !seeds.is_empty() {
+            status = Status::BudgetExhausted;
+        }
+        info.evaluations = ev.evaluations;
         self.previous = Some(x.q);
         self.record(&ev, &x);
         let mut kin = Kinematics::new(problem.model);
@@ -874,6 +958,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         &mut self,
         ev: &mut Evaluator<'_, '_, T, N, M>,
         mut x: Point<T, N, M>,
+        cap: usize,
     ) -> Result<(Status, Point<T, N, M>, Info<T>), Error> {
         let s = self.settings;
         let p = ev.problem;
@@ -882,7 +967,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         let mut best: Option<(T, Point<T, N, M>)> = None;
         let mut status = Status::BudgetExhausted;
         let mut iterations = 0;
-        while iterations < s.max_iterations {
+        while iterations < cap {
             iterations += 1;
             let (viol, max_viol) = ev.rows.violation(&x.rows);
             let f = ev.objective(&x);

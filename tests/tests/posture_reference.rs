@@ -1,8 +1,8 @@
 //! The posture optimiser against scipy's SLSQP on the same problem built
 //! with Pinocchio (`tests/refgen/posture_ref.py`, data in
 //! `tests/data/posture/sagittal.json`): from 50 start postures, ergo's
-//! optimum is feasible in every case, and its objective within 1 % of the
-//! reference's, or better, in all but the cases counted below.
+//! optimum is feasible and its objective within 1 % of the reference's, or
+//! better, in every case where the reference found a feasible optimum.
 
 use ergo_core::cop::Stance;
 use ergo_core::kinematics::{Kinematics, Posture};
@@ -101,6 +101,12 @@ fn optima_match_scipy_slsqp_on_the_sagittal_problem() {
         max: r.capacity_max,
         term: CapacityTerm::AtLeast(r.threshold),
     });
+    // Seeds along the diagonal of the joint box: generic, not tuned to the optima.
+    let seeds: Vec<SVector<f64, 5>> = [0.25, 0.5, 0.75]
+        .iter()
+        .map(|t| p.lower + (p.upper - p.lower) * *t)
+        .collect();
+    p.seeds = &seeds;
     let mut opt = Optimizer::<f64, 5, 8>::new(Settings::default()).expect("optimiser");
     let mut compared = 0;
     let mut better = 0;
@@ -137,8 +143,12 @@ fn optima_match_scipy_slsqp_on_the_sagittal_problem() {
         let f = sol.after.objective;
         if f > best.objective * 1.01 + 1e-9 {
             println!(
-                "case {i}: ergo {f} ({:?}, {:?}) vs {} {}",
-                sol.status, sol.info, best.solver, best.objective
+                "case {i}: ergo {f} ({:?}, {:?}) at {:.1?} vs {} {}",
+                sol.status,
+                sol.info,
+                sol.posture.q.map(f64::to_degrees).as_slice(),
+                best.solver,
+                best.objective
             );
             worse += 1;
         }
