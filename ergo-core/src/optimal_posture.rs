@@ -377,8 +377,12 @@ pub enum Kind {
 pub struct Settings<T> {
     /// Cap on SQP iterations per solve (the anytime budget).
     pub max_iterations: usize,
-    /// Converged when the QP step is at most this (rad, ∞-norm)…
+    /// Converged when the QP step is at most this (rad, ∞-norm), or…
     pub step_tolerance: T,
+    /// …the decrease of `f` it predicts, `−∇fᵀd`, is at most this times
+    /// `1 + |f|` (the step then only moves along directions `f` hardly
+    /// depends on, e.g. the free arm), and…
+    pub optimality_tolerance: T,
     /// …and no constraint is violated by more than this.
     pub feasibility_tolerance: T,
     /// Largest change of a joint angle per iteration (rad).
@@ -390,25 +394,33 @@ pub struct Settings<T> {
     pub damping: T,
     /// Cap on halvings of the step in the line search.
     pub max_backtracks: usize,
+    /// Cap on the penalty ρ of the merit function. ρ follows the largest QP
+    /// multiplier; a multiplier blown up by a nearly flat constraint
+    /// gradient (e.g. `M̃` at an eigenvalue crossing) would otherwise freeze
+    /// the iterates.
+    pub max_penalty: T,
     /// Settings of the QP subproblems.
     pub qp: qp::Settings<T>,
 }
 
 impl<T: Real> Default for Settings<T> {
-    /// f64: 30 iterations, step 1e-6 rad, feasibility 1e-6, differences
-    /// 1e-7. f32: 30 iterations, step 1e-3, feasibility 1e-4, differences
-    /// 1e-3. Both: trust radius 0.3 rad, damping 1e-6, 8 backtracks.
+    /// f64: 30 iterations, step 1e-6 rad, optimality 1e-7, feasibility
+    /// 1e-6, differences 1e-7. f32: 30 iterations, step 1e-3, optimality
+    /// 1e-4, feasibility 1e-4, differences 1e-3. Both: trust radius 0.3 rad, damping 1e-6, 8 backtracks, penalty
+    /// cap 1e4.
     fn default() -> Self {
         let double = T::default_epsilon() < real(1e-10);
         let pick = |a: f64, b: f64| real::<T>(if double { a } else { b });
         Self {
             max_iterations: 30,
             step_tolerance: pick(1e-6, 1e-3),
+            optimality_tolerance: pick(1e-7, 1e-4),
             feasibility_tolerance: pick(1e-6, 1e-4),
             trust_radius: real(0.3),
             difference_step: pick(1e-7, 1e-3),
             damping: real(1e-6),
             max_backtracks: 8,
+            max_penalty: real(1e4),
             qp: qp::Settings::default(),
         }
     }
@@ -419,10 +431,12 @@ impl<T: Real> Settings<T> {
     pub fn validate(&self) -> Result<(), Error> {
         let checks = [
             (self.step_tolerance, "step_tolerance"),
+            (self.optimality_tolerance, "optimality_tolerance"),
             (self.feasibility_tolerance, "feasibility_tolerance"),
             (self.trust_radius, "trust_radius"),
             (self.difference_step, "difference_step"),
             (self.damping, "damping"),
+            (self.max_penalty, "max_penalty"),
         ];
         for (v, name) in checks {
             if !(v > T::zero()) || !v.is_finite() {
@@ -776,6 +790,72 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
     }
 }
 
+/// The damped BFGS approximation of the Lagrangian's Hessian (Nocedal &
+/// Wright, Procedure 18.2), started from the Gauss–Newton matrix of the
+/// first iteration: it adds the curvature of the constraints (the foot
+/// closure, `M̃`), which the Gauss–Newton model lacks.
+#[derive(Clone, Copy, Debug)]
+struct Curvature<T, const N: usize, const M: usize> {
+    b: SMatrix<T, N, N>,
+    step: SVector<T, N>,
+    grad: SVector<T, N>,
+    rows: SMatrix<T, M, N>,
+    lambda: SVector<T, M>,
+}
+
+impl<T: Real, const N: usize, const M: usize> Curvature<T, N, M> {
+    fn new() -> Self {
+        Self {
+            b: SMatrix::identity(),
+            step: SVector::zeros(),
+            grad: SVector::zeros(),
+            rows: SMatrix::zeros(),
+            lambda: SVector::zeros(),
+        }
+    }
+
+    /// Keeps the accepted step and the derivatives it started from.
+    fn remember(
+        &mut self,
+        step: SVector<T, N>,
+        grad: SVector<T, N>,
+        rows: SMatrix<T, M, N>,
+        lambda: SVector<T, M>,
+    ) {
+        self.step = step;
+        self.grad = grad;
+        self.rows = rows;
+        self.lambda = lambda;
+    }
+
+    /// `y = ∇L(x⁺, λ) − ∇L(x, λ)` with `∇L = ∇f + Aᵀλ`; Powell's damping
+    /// keeps `B` positive definite.
+    fn update(&mut self, grad: &SVector<T, N>, rows: &SMatrix<T, M, N>) {
+        let s = self.step;
+        let y = (grad - self.grad) + (rows - self.rows).transpose() * self.lambda;
+        let bs = self.b * s;
+        let sbs = s.dot(&bs);
+        let sy = s.dot(&y);
+        if !(sbs > T::zero()) {
+            return;
+        }
+        let theta = if sy >= sbs * real(0.2) {
+            T::one()
+        } else {
+            sbs * real(0.8) / (sbs - sy)
+        };
+        let r = y * theta + bs * (T::one() - theta);
+        let sr = s.dot(&r);
+        if !(sr > T::zero()) {
+            return;
+        }
+        let next = self.b - bs * bs.transpose() / sbs + r * r.transpose() / sr;
+        if next.iter().all(|v| v.is_finite()) {
+            self.b = next;
+        }
+    }
+}
+
 /// Whether `x` beats `best`: feasible before infeasible, then the lower
 /// objective (feasible) or the lower violation (infeasible).
 fn better<T: Real, const N: usize, const M: usize>(
@@ -963,6 +1043,8 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         let s = self.settings;
         let p = ev.problem;
         let mut rho = T::one();
+        let mut radius = s.trust_radius;
+        let mut memory: Option<Curvature<T, N, M>> = None;
         let mut qp_iterations = 0;
         let mut best: Option<(T, Point<T, N, M>)> = None;
         let mut status = Status::BudgetExhausted;
@@ -984,12 +1066,18 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
                 grad -= jc * (wm * (T::one() - x.capacity));
                 h += jc * jc.transpose() * wm;
             }
-            let step_lower = SVector::from_fn(|i, _| (p.lower[i] - x.q[i]).max(-s.trust_radius));
-            let step_upper = SVector::from_fn(|i, _| (p.upper[i] - x.q[i]).min(s.trust_radius));
+            let step_lower = SVector::from_fn(|i, _| (p.lower[i] - x.q[i]).max(-radius));
+            let step_upper = SVector::from_fn(|i, _| (p.upper[i] - x.q[i]).min(radius));
             let row_lower = ev.rows.lower - x.rows;
             let row_upper = ev.rows.upper - x.rows;
             let damp = s.damping * h.diagonal().max().max(T::one());
             h += SMatrix::<T, N, N>::identity() * damp;
+            if let Some(m) = &mut memory {
+                m.update(&grad, &jr);
+                h = m.b
+                    + SMatrix::<T, N, N>::identity()
+                        * (s.damping * m.b.diagonal().max().max(T::one()));
+            }
             let solved = self.subproblem(
                 &h,
                 &grad,
@@ -1019,19 +1107,37 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
                     break;
                 }
             };
-            if d.amax() <= s.step_tolerance && feasible {
+            let decrease = -grad.dot(&d);
+            let flat = decrease <= s.optimality_tolerance * (T::one() + f.abs());
+            if feasible && (d.amax() <= s.step_tolerance || flat) {
                 status = Status::Converged;
                 break;
             }
-            for (c, lambda) in self.qp.multipliers() {
-                if let Constraint::Row(_) = c {
-                    rho = rho.max(lambda.abs() * real(1.1));
+            let mut lambda = SVector::<T, M>::zeros();
+            for (c, l) in self.qp.multipliers() {
+                if let Constraint::Row(r) = c {
+                    lambda[r] = l;
+                    rho = rho.max((l.abs() * real(1.1)).min(s.max_penalty));
                 }
             }
             let merit = f + rho * viol;
             let slope = grad.dot(&d) - rho * viol;
             match self.line_search(ev, &x, &d, &jr, merit, slope, rho)? {
-                Some(y) => x = y,
+                Some((y, alpha)) => {
+                    let m = memory.get_or_insert(Curvature {
+                        b: h,
+                        ..Curvature::new()
+                    });
+                    m.remember(y.q - x.q, grad, jr, lambda);
+                    // The radius follows the accepted step: doubled after a
+                    // full step, shrunk to a shortened one.
+                    radius = if alpha < T::one() {
+                        (d.amax() * alpha).max(s.step_tolerance)
+                    } else {
+                        (radius + radius).min(s.trust_radius)
+                    };
+                    x = y;
+                }
                 None => {
                     status = Status::Stalled;
                     break;
@@ -1097,7 +1203,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         merit: T,
         slope: T,
         rho: T,
-    ) -> Result<Option<Point<T, N, M>>, Error> {
+    ) -> Result<Option<(Point<T, N, M>, T)>, Error> {
         let c1: T = real(1e-4);
         let accepts = |ev: &Evaluator<'_, '_, T, N, M>, y: &Point<T, N, M>, alpha: T| {
             let (viol, _) = ev.rows.violation(&y.rows);
@@ -1105,12 +1211,12 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         };
         let full = ev.eval(&(x.q + d))?;
         if accepts(ev, &full, T::one()) {
-            return Ok(Some(full));
+            return Ok(Some((full, T::one())));
         }
         if let Some(d2) = self.correction(ev, &full, d, jr) {
             let y = ev.eval(&(x.q + d2))?;
             if accepts(ev, &y, T::one()) {
-                return Ok(Some(y));
+                return Ok(Some((y, T::one())));
             }
         }
         let mut alpha = T::one();
@@ -1118,7 +1224,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
             alpha *= real(0.5);
             let y = ev.eval(&(x.q + d * alpha))?;
             if accepts(ev, &y, alpha) {
-                return Ok(Some(y));
+                return Ok(Some((y, alpha)));
             }
         }
         Ok(None)

@@ -601,6 +601,23 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         }
     }
 
+    /// `p = −L⁻ᵀ D⁻¹ y` for `y = L⁻¹ m_c` of a dependent constraint: minus
+    /// the coefficients of `m_c` in the working set's rows.
+    fn null_direction(&self, y: SVector<T, N>) -> SVector<T, N> {
+        let n = self.len;
+        let mut z = y;
+        for i in 0..n {
+            z[i] /= self.dg[i];
+        }
+        for i in (0..n).rev() {
+            for k in i + 1..n {
+                let t = self.l[(k, i)] * z[k];
+                z[i] -= t;
+            }
+        }
+        -z
+    }
+
     /// Solves `L D Lᵀ x = b` over the working set.
     fn ldl_solve(&self, b: &SVector<T, N>) -> SVector<T, N> {
         let n = self.len;
@@ -623,10 +640,28 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         x
     }
 
-    /// Solves the problem, warm-starting from the previous working set.
+    /// Solves the problem, warm-starting from the previous working set. A
+    /// warm start that breaks down numerically (a working set left
+    /// ill-conditioned by new data) is retried once from an empty one.
     pub fn solve(&mut self) -> Status {
+        let warm = self.len > 0;
+        let status = self.solve_from_working_set(0);
+        if warm && status == Status::NumericalError {
+            let spent = self.info.iterations;
+            self.reset();
+            return self.solve_from_working_set(spent);
+        }
+        status
+    }
+
+    /// One solve from the current working set; `spent` iterations count
+    /// against the cap already.
+    fn solve_from_working_set(&mut self, spent: usize) -> Status {
         self.infeasible_len = 0;
-        let mut info = Info::default();
+        let mut info = Info {
+            iterations: spent,
+            ..Info::default()
+        };
         let mut x_prev = self.x;
         let mut status = Status::MaxProximalIterations;
         let mut last_step = T::zero();
@@ -719,19 +754,20 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             let Some((c, s)) = self.most_violated(tol_p) else {
                 return Status::Solved;
             };
-            if let Err(y) = self.push(c, s, false) {
-                // Dependent: the dual null direction p (p_j = 1).
-                let mut z = y;
-                for i in 0..n {
-                    z[i] /= self.dg[i];
+            // A dependent constraint gives the dual null direction p (p_j = 1
+            // for c): step along it until a working-set multiplier reaches
+            // zero and drop that constraint, until c is independent (at most
+            // N rounds; more than one only when rounding hides which
+            // constraint the dependency needs), or prove infeasibility.
+            let mut added = T::zero();
+            let mut rounds = 0;
+            while let Err(y) = self.push(c, s, false) {
+                rounds += 1;
+                if rounds > N {
+                    return Status::NumericalError;
                 }
-                for i in (0..n).rev() {
-                    for k in i + 1..n {
-                        let t = self.l[(k, i)] * z[k];
-                        z[i] -= t;
-                    }
-                }
-                let p = -z;
+                let n = self.len;
+                let p = self.null_direction(y);
                 // Entries at rounding level are zero: a certificate whose
                 // other entries are all non-negative proves infeasibility.
                 let noise = tol_d * p.amax().max(T::one());
@@ -749,13 +785,11 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 for k in 0..n {
                     self.lambda[k] += p[k] * t;
                 }
+                added += t;
                 self.remove(i);
-                if self.push(c, s, false).is_err() {
-                    return Status::NumericalError;
-                }
-                let last = self.len - 1;
-                self.lambda[last] = t;
             }
+            let last = self.len - 1;
+            self.lambda[last] = added;
         }
     }
 

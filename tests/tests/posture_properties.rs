@@ -209,7 +209,6 @@ fn infeasible_constraints_are_named() {
 }
 
 #[test]
-#[ignore = "the whole-body SQP does not reach feasibility within its budget yet (issue 5 is open)"]
 fn whole_body_keeps_both_feet_planted() {
     let a = subject::anthropometry::<f64>().expect("anthropometry");
     let model = subject::whole_body::<f64>().expect("model");
@@ -268,11 +267,13 @@ fn whole_body_keeps_both_feet_planted() {
         let k = Kinematics::compute(&model, posture).expect("kin");
         Side::BOTH.map(|s| k.heel_toe(s).expect("foot"))
     };
+    // The default budget of 30 iterations ends a few per mille above the
+    // converged objective (67 iterations); the posture is feasible either way.
     let mut opt = Optimizer::<f64, 23, 20>::new(Settings::default()).expect("optimiser");
     let s = opt.solve(&p, &start, Start::Cold).expect("solve");
     println!(
-        "{:?} {:?}\nbefore {:?}\nafter {:?}",
-        s.status, s.info, s.before, s.after
+        "{:?} {:?} objective {} -> {}",
+        s.status, s.info, s.before.objective, s.after.objective
     );
     assert!(s.info.feasible, "{:?} {:?}", s.status, s.info);
     assert!(s.after.objective < s.before.objective);

@@ -118,3 +118,56 @@ fn unreachable_row_inside_a_box_is_infeasible() {
         "{set:?}"
     );
 }
+
+/// A 23-variable subproblem of the whole-body posture optimiser: six
+/// equalities (the foot closure), four support rows and a capacity row,
+/// inside a step box of ±0.0375 rad. DAQP reports it infeasible.
+#[test]
+fn whole_body_step_subproblem_is_infeasible() {
+    use serde::Deserialize;
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Num {
+        Finite(f64),
+        Named(String),
+    }
+    impl Num {
+        fn get(&self) -> f64 {
+            match self {
+                Num::Finite(x) => *x,
+                Num::Named(s) if s == "inf" => f64::INFINITY,
+                Num::Named(s) if s == "-inf" => f64::NEG_INFINITY,
+                Num::Named(s) => panic!("{s}"),
+            }
+        }
+    }
+    #[derive(Deserialize)]
+    #[allow(non_snake_case)]
+    struct Data {
+        H: Vec<Vec<Num>>,
+        A: Vec<Vec<Num>>,
+        f: Vec<Num>,
+        l: Vec<Num>,
+        u: Vec<Num>,
+        bl: Vec<Num>,
+        bu: Vec<Num>,
+    }
+    let d: Data = ergo_tests::oracle::load("qp/regression_whole_body_step.json");
+    let vec = |v: &[Num]| v.iter().map(Num::get).collect::<Vec<_>>();
+    let mat = |m: &[Vec<Num>]| m.iter().flat_map(|r| vec(r)).collect::<Vec<_>>();
+    let h = SMatrix::<f64, 23, 23>::from_row_slice(&mat(&d.H));
+    let a = SMatrix::<f64, 20, 23>::from_row_slice(&mat(&d.A));
+    let mut qp = QpSolver::new(
+        &h,
+        &SVector::from_column_slice(&vec(&d.f)),
+        &SVector::from_column_slice(&vec(&d.l)),
+        &SVector::from_column_slice(&vec(&d.u)),
+        &a,
+        &SVector::from_column_slice(&vec(&d.bl)),
+        &SVector::from_column_slice(&vec(&d.bu)),
+        Settings::default(),
+    )
+    .expect("valid data");
+    assert_eq!(qp.solve(), Status::Infeasible, "{:?}", qp.info());
+    assert!(!qp.infeasible_set().is_empty());
+}
