@@ -394,3 +394,159 @@ mod capacity {
         }
     }
 }
+
+#[test]
+fn posture_optimiser_names_bad_settings_and_problems() {
+    use ergo_core::cop::Stance;
+    use ergo_core::load::Tool;
+    use ergo_core::model::Side;
+    use ergo_core::muscle::ArmMuscles;
+    use ergo_core::optimal_posture::{
+        ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start, TorqueLimits,
+    };
+    use ergo_core::sesc::Sesc;
+    let bad = |s: Settings<f64>| Optimizer::<f64, 5, 8>::new(s).err();
+    assert_eq!(
+        bad(Settings {
+            trust_radius: f64::NAN,
+            ..Settings::default()
+        }),
+        Some(Error::OutOfRange(Input::Optimiser("trust_radius")))
+    );
+    assert_eq!(
+        bad(Settings {
+            max_iterations: 0,
+            ..Settings::default()
+        }),
+        Some(Error::OutOfRange(Input::Optimiser("max_iterations")))
+    );
+    assert_eq!(
+        bad(Settings {
+            max_penalty: -1.0,
+            ..Settings::default()
+        }),
+        Some(Error::OutOfRange(Input::Optimiser("max_penalty")))
+    );
+
+    let model = subject::sagittal::<f64>().expect("model");
+    let arm = subject::arm::<f64>().expect("arm");
+    let muscles = ArmMuscles::mobl().expect("muscles");
+    let sesc = Sesc::from_model(&model);
+    let tool = Tool::new(3.4, Vector3::zeros()).expect("tool");
+    let base = Problem::new(
+        &model,
+        &sesc,
+        Side::Right,
+        tool,
+        Stance::Single(Side::Right),
+        TorqueLimits::sagittal(),
+    );
+    let start = Posture::new(
+        Vector3::new(0.0, 0.0, 0.9),
+        SVector::from([0.1, 0.2, 0.1, 0.8, 1.2]),
+    );
+    let mut opt = Optimizer::<f64, 5, 8>::new(Settings::default()).expect("optimiser");
+    let mut run = |p: &Problem<'_, f64, 5>, s: &Posture<f64, 5>| opt.solve(p, s, Start::Cold).err();
+
+    let mut p = base;
+    p.lower[2] = 1.0;
+    p.upper[2] = 0.5;
+    assert_eq!(
+        run(&p, &start),
+        Some(Error::OutOfRange(Input::JointAngle(2)))
+    );
+    let mut p = base;
+    p.upper[4] = f64::NAN;
+    assert_eq!(
+        run(&p, &start),
+        Some(Error::NotFinite(Input::JointAngle(4)))
+    );
+    let mut p = base;
+    p.limits.negative[1] = 0.0;
+    assert_eq!(run(&p, &start), Some(Error::NotPositive(Input::Torque(1))));
+    let mut p = base;
+    p.cop_margin = -0.01;
+    assert_eq!(
+        run(&p, &start),
+        Some(Error::OutOfRange(Input::Optimiser("cop_margin")))
+    );
+    let mut p = base;
+    p.part_box = Some(PartBox {
+        lower: Vector3::new(1.0, 0.0, 0.0),
+        upper: Vector3::new(0.0, 1.0, 1.0),
+    });
+    assert_eq!(
+        run(&p, &start),
+        Some(Error::OutOfRange(Input::Optimiser("part_box")))
+    );
+    let mut p = base;
+    p.capacity = Some(ArmCapacity {
+        model: &arm,
+        muscles: &muscles,
+        joints: ArmCapacity::<f64>::SAGITTAL,
+        max: 0.0,
+        term: CapacityTerm::AtLeast(0.8),
+    });
+    assert_eq!(
+        run(&p, &start),
+        Some(Error::NotPositive(Input::Optimiser("capacity max")))
+    );
+    let mut p = base;
+    p.capacity = Some(ArmCapacity {
+        model: &arm,
+        muscles: &muscles,
+        joints: [Some(7), None, None, Some(4)],
+        max: 0.1,
+        term: CapacityTerm::AtLeast(0.8),
+    });
+    assert_eq!(
+        run(&p, &start),
+        Some(Error::OutOfRange(Input::Optimiser("capacity joints")))
+    );
+    let seeds = [SVector::from([0.0, f64::INFINITY, 0.0, 0.0, 0.0])];
+    let mut p = base;
+    p.seeds = &seeds;
+    assert_eq!(
+        run(&p, &start),
+        Some(Error::NotFinite(Input::JointAngle(1)))
+    );
+    let mut s = start;
+    s.q[3] = f64::NAN;
+    assert_eq!(run(&base, &s), Some(Error::NotFinite(Input::JointAngle(3))));
+    // Too few QP rows for the problem: a capacity error, not a panic.
+    let mut small = Optimizer::<f64, 5, 3>::new(Settings::default()).expect("optimiser");
+    assert_eq!(
+        small.solve(&base, &start, Start::Cold).err(),
+        Some(Error::Capacity { capacity: 3 })
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Arbitrary start postures and joint bounds: the optimiser ends in a
+    /// status or an error, never a panic, and a feasible claim holds.
+    #[test]
+    fn posture_optimiser_never_panics(q in proptest::array::uniform5(-4.0f64..4.0), width in 0.0f64..2.0, margin in 0.0f64..0.3) {
+        use ergo_core::cop::Stance;
+        use ergo_core::load::Tool;
+        use ergo_core::model::Side;
+        use ergo_core::optimal_posture::{Optimizer, Problem, Settings, Start, TorqueLimits};
+        use ergo_core::sesc::Sesc;
+        let model = subject::sagittal::<f64>().expect("model");
+        let sesc = Sesc::from_model(&model);
+        let tool = Tool::new(3.4, Vector3::zeros()).expect("tool");
+        let mut p = Problem::new(&model, &sesc, Side::Right, tool, Stance::Single(Side::Right), TorqueLimits::sagittal());
+        p.lower = SVector::repeat(-width);
+        p.upper = SVector::repeat(width);
+        p.cop_margin = margin;
+        let start = ergo_tests::standing::posture(&model, Side::Right, &SVector::from(q)).expect("start");
+        let mut opt = Optimizer::<f64, 5, 8>::new(Settings::default()).expect("optimiser");
+        if let Ok(s) = opt.solve(&p, &start, Start::Cold)
+            && s.info.feasible
+        {
+            prop_assert!(opt.violated().next().is_none());
+            let inside = s.posture.q.iter().zip(p.lower.iter().zip(p.upper.iter()));
+            prop_assert!(inside.into_iter().all(|(q, (l, u))| *q >= *l - 1e-12 && *q <= *u + 1e-12));
+        }
+    }
+}

@@ -286,3 +286,70 @@ fn whole_body_keeps_both_feet_planted() {
         );
     }
 }
+
+/// The optimiser in f32 (an M4-class board) reaches the f64 optimum's
+/// objective within 1 % and keeps the constraints within its tolerance.
+#[test]
+fn f32_agrees_with_f64() {
+    fn solve<T: ergo_core::Real>() -> (f64, bool, Status) {
+        let model = subject::sagittal::<T>().expect("model");
+        let arm = subject::arm::<T>().expect("arm");
+        let muscles = ArmMuscles::<T>::mobl().expect("muscles");
+        let sesc = Sesc::from_model(&model);
+        let r = |x: f64| ergo_core::real::<T>(x);
+        let d = |v: [f64; 5]| SVector::<T, 5>::from(v.map(|x| r(x.to_radians())));
+        let tool = Tool::new(r(3.4), Vector3::zeros()).expect("tool");
+        let mut p = Problem::new(
+            &model,
+            &sesc,
+            Side::Right,
+            tool,
+            Stance::Single(Side::Right),
+            TorqueLimits::sagittal(),
+        );
+        p.lower = d([-20.0, 0.0, -30.0, 0.0, 10.0]);
+        p.upper = d([90.0, 120.0, 30.0, 90.0, 120.0]);
+        p.part_box = Some(PartBox {
+            lower: Vector3::new(r(0.25), r(-1.0), r(0.8)),
+            upper: Vector3::new(r(0.7), r(1.0), r(1.5)),
+        });
+        let mut range = ArmRange::sampled();
+        range.upper[1] = T::zero();
+        range.lower[2] = T::zero();
+        range.upper[2] = T::zero();
+        let mut kin = Kinematics::new(&arm);
+        let max = scan(
+            &mut kin,
+            &Posture::zero(),
+            Side::Right,
+            [0, 1, 2, 3],
+            &muscles,
+            &range,
+            &DEFAULT_GRID,
+            &mut [],
+        )
+        .expect("scan")
+        .max;
+        p.capacity = Some(ArmCapacity {
+            model: &arm,
+            muscles: &muscles,
+            joints: ArmCapacity::<T>::SAGITTAL,
+            max,
+            term: CapacityTerm::AtLeast(r(0.8)),
+        });
+        let start = standing::posture(&model, Side::Right, &d([10.0, 20.0, 10.0, 45.0, 90.0]))
+            .expect("start");
+        let mut opt = Optimizer::<T, 5, 8>::new(Settings::default()).expect("optimiser");
+        let s = opt.solve(&p, &start, Start::Cold).expect("solve");
+        (
+            ergo_tests::oracle::f64_of(s.after.objective),
+            s.info.feasible,
+            s.status,
+        )
+    }
+    let (a, fa, sa) = solve::<f64>();
+    let (b, fb, sb) = solve::<f32>();
+    println!("f64 {a} {sa:?}, f32 {b} {sb:?}");
+    assert!(fa && fb);
+    assert!((a - b).abs() <= 0.01 * a, "f64 {a} vs f32 {b}");
+}
