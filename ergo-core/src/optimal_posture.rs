@@ -722,6 +722,14 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
         })
     }
 
+    /// [`Evaluator::eval`] at `q + d`, clamped into the joint bounds (the QP
+    /// meets them only to its tolerance).
+    fn eval_step(&mut self, q: &SVector<T, N>, d: &SVector<T, N>) -> Result<Point<T, N, M>, Error> {
+        let p = self.problem;
+        let next = SVector::from_fn(|i, _| (q[i] + d[i]).clamp(p.lower[i], p.upper[i]));
+        self.eval(&next)
+    }
+
     /// `M̃ = M / M_max` of the arm at the body's angles; 0 when singular.
     fn capacity(&mut self, q: &SVector<T, N>) -> Result<T, Error> {
         let (Some(c), Some(arm)) = (&self.problem.capacity, &mut self.arm) else {
@@ -1209,12 +1217,12 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
             let (viol, _) = ev.rows.violation(&y.rows);
             ev.objective(y) + rho * viol <= merit + c1 * alpha * slope.min(T::zero())
         };
-        let full = ev.eval(&(x.q + d))?;
+        let full = ev.eval_step(&x.q, d)?;
         if accepts(ev, &full, T::one()) {
             return Ok(Some((full, T::one())));
         }
         if let Some(d2) = self.correction(ev, &full, d, jr) {
-            let y = ev.eval(&(x.q + d2))?;
+            let y = ev.eval_step(&x.q, &d2)?;
             if accepts(ev, &y, T::one()) {
                 return Ok(Some((y, T::one())));
             }
@@ -1222,7 +1230,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         let mut alpha = T::one();
         for _ in 0..self.settings.max_backtracks {
             alpha *= real(0.5);
-            let y = ev.eval(&(x.q + d * alpha))?;
+            let y = ev.eval_step(&x.q, &(d * alpha))?;
             if accepts(ev, &y, alpha) {
                 return Ok(Some((y, alpha)));
             }
@@ -1286,7 +1294,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         let d = *self.qp.solution();
         let mut alpha = T::one();
         for _ in 0..=self.settings.max_backtracks {
-            let y = ev.eval(&(x.q + d * alpha))?;
+            let y = ev.eval_step(&x.q, &(d * alpha))?;
             let (after, _) = ev.rows.violation(&y.rows);
             if after < before * real(0.99) {
                 return Ok(Some(y));
