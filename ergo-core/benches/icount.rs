@@ -119,6 +119,102 @@ fn run_qp<T: Real>(kernel: &str) {
     }
 }
 
+const POSTURE: [&str; 6] = [
+    "sagittal_cold",
+    "sagittal_cold_3_seeds",
+    "sagittal_warm",
+    "whole_body_cold",
+    "whole_body_warm",
+    "report",
+];
+
+fn run_posture<T: Real>(kernel: &str) {
+    use ergo_core::presets::{sagittal, whole_body};
+    use workloads::posture::*;
+    let s = Setup::<T, { sagittal::JOINTS }>::sagittal();
+    let mut opt = optimizer::<T, { sagittal::JOINTS }, SAGITTAL_ROWS>();
+    let w = Setup::<T, { whole_body::JOINTS }>::whole_body();
+    let mut wopt = optimizer::<T, { whole_body::JOINTS }, WHOLE_BODY_ROWS>();
+    let (plain, seeded, whole) = (s.problem(false), s.problem(true), w.problem(false));
+    match kernel {
+        "sagittal_cold" => {
+            let _ = measure(|| cold(&mut opt, &plain, black_box(&s.start)));
+        }
+        "sagittal_cold_3_seeds" => {
+            let _ = measure(|| cold(&mut opt, &seeded, black_box(&s.start)));
+        }
+        "sagittal_warm" => {
+            let _ = cold(&mut opt, &plain, &s.start);
+            let _ = measure(|| warm(&mut opt, &plain, black_box(&s.moved)));
+        }
+        "whole_body_cold" => {
+            let _ = measure(|| cold(&mut wopt, &whole, black_box(&w.start)));
+        }
+        "whole_body_warm" => {
+            let _ = cold(&mut wopt, &whole, &w.start);
+            let _ = measure(|| warm(&mut wopt, &whole, black_box(&w.moved)));
+        }
+        "report" => {
+            let line = |name: &str,
+                        st: ergo_core::optimal_posture::Status,
+                        it: usize,
+                        ev: usize,
+                        f0: T,
+                        f: T| {
+                println!(
+                    "{name:<22} {st:?}, {it} iterations, {ev} evaluations, objective {f0:?} -> {f:?}"
+                );
+            };
+            let r = cold(&mut opt, &plain, &s.start);
+            line(
+                "sagittal cold",
+                r.status,
+                r.info.iterations,
+                r.info.evaluations,
+                r.before.objective,
+                r.after.objective,
+            );
+            let r = warm(&mut opt, &plain, &s.moved);
+            line(
+                "sagittal warm",
+                r.status,
+                r.info.iterations,
+                r.info.evaluations,
+                r.before.objective,
+                r.after.objective,
+            );
+            let r = cold(&mut opt, &seeded, &s.start);
+            line(
+                "sagittal cold 3 seeds",
+                r.status,
+                r.info.iterations,
+                r.info.evaluations,
+                r.before.objective,
+                r.after.objective,
+            );
+            let r = cold(&mut wopt, &whole, &w.start);
+            line(
+                "whole body cold",
+                r.status,
+                r.info.iterations,
+                r.info.evaluations,
+                r.before.objective,
+                r.after.objective,
+            );
+            let r = warm(&mut wopt, &whole, &w.moved);
+            line(
+                "whole body warm",
+                r.status,
+                r.info.iterations,
+                r.info.evaluations,
+                r.before.objective,
+                r.after.objective,
+            );
+        }
+        other => panic!("unknown kernel {other}; try `list`"),
+    }
+}
+
 const CAPACITY: [&str; 5] = [
     "manipulability_6x7",
     "manipulability_3x4",
@@ -167,6 +263,9 @@ fn main() {
             for k in QP {
                 println!("qp {scalar} {k}");
             }
+            for k in POSTURE.iter().filter(|k| **k != "report") {
+                println!("posture {scalar} {k}");
+            }
         }
         for preset in ["sagittal", "whole_body"] {
             for scalar in ["f64", "f32"] {
@@ -185,6 +284,8 @@ fn main() {
     match (preset.as_str(), scalar.as_str()) {
         ("capacity", "f64") => run_capacity::<f64>(kernel),
         ("qp", "f64") => run_qp::<f64>(kernel),
+        ("posture", "f64") => run_posture::<f64>(kernel),
+        ("posture", "f32") => run_posture::<f32>(kernel),
         ("qp", "f32") => run_qp::<f32>(kernel),
         ("capacity", "f32") => run_capacity::<f32>(kernel),
         ("sagittal", "f64") => run::<f64, 5, 12>(

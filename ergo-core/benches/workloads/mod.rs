@@ -4,6 +4,7 @@
 #![allow(dead_code, unreachable_pub)]
 
 pub mod capacity;
+pub mod posture;
 pub mod qp;
 
 use ergo_core::Real;
