@@ -37,7 +37,7 @@
 //! # Ok::<(), ergo_core::Error>(())
 //! ```
 
-use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Matrix6, Rotation3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::Real;
 use crate::environment::Environment;
@@ -73,6 +73,24 @@ impl<T: Real, const N: usize> Posture<T, N> {
             orientation: UnitQuaternion::identity(),
             q,
         }
+    }
+
+    /// Joint angles `q` with the foot on `side` where the neutral standing
+    /// pose puts it (zero posture, heel on the ground plane z = 0): the
+    /// pelvis placed by [`Kinematics::anchor`].
+    pub fn standing(model: &BodyModel<T, N>, side: Side, q: &SVector<T, N>) -> Result<Self, Error> {
+        let mut kin = Kinematics::compute(model, &Self::zero())?;
+        let (heel, _) = kin.heel_toe(side)?;
+        let link = model.foot(side)?.link;
+        let (Some(rotation), Some(origin)) = (kin.rotation(link), kin.origin(link)) else {
+            return Err(Error::MissingFoot(side));
+        };
+        kin.update(&Self {
+            q: *q,
+            ..Self::zero()
+        })?;
+        kin.anchor(link, &rotation, &(origin - Vector3::z() * heel.z))?;
+        Ok(kin.posture())
     }
 
     /// Checks that every number is finite and the quaternion has unit norm
@@ -388,6 +406,17 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         self.base_rotation = rotation * r_b.transpose();
         self.base_position = origin - self.base_rotation * o_b;
         Ok(())
+    }
+
+    /// The posture of this state: base pose and joint angles.
+    pub fn posture(&self) -> Posture<T, N> {
+        Posture {
+            position: self.base_position,
+            orientation: UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+                self.base_rotation,
+            )),
+            q: self.q,
+        }
     }
 
     /// Rotation and origin of a link moved by joint `i`, in the base frame Σ0.

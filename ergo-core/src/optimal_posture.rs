@@ -68,7 +68,7 @@
 //!     Stance::Single(Side::Right), TorqueLimits::sagittal());
 //! problem.lower = deg([-20.0, 0.0, -30.0, -30.0, 0.0]);
 //! problem.upper = deg([90.0, 120.0, 30.0, 160.0, 140.0]);
-//! let start = Posture::new(Vector3::new(0.0, 0.0, a.hip_height()), deg([0.0, 0.0, 0.0, 90.0, 0.0]));
+//! let start = Posture::standing(&model, Side::Right, &deg([0.0, 0.0, 0.0, 90.0, 0.0]))?;
 //! let mut opt = Optimizer::<f64, 5, 8>::new(Settings::default())?;
 //! let s = opt.solve(&problem, &start, Start::Cold)?;
 //! assert_eq!(s.status, Status::Converged);
@@ -76,7 +76,7 @@
 //! # Ok::<(), ergo_core::Error>(())
 //! ```
 
-use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector2, Vector3};
 
 use crate::Real;
 use crate::cop::Stance;
@@ -1026,13 +1026,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
             .tr_mul(&(x.part - base.base_position()));
         Ok(Solution {
             status,
-            posture: Posture {
-                position: kin.base_position(),
-                orientation: UnitQuaternion::from_rotation_matrix(
-                    &Rotation3::from_matrix_unchecked(*kin.base_rotation()),
-                ),
-                q: x.q,
-            },
+            posture: kin.posture(),
             before,
             after: ev.assess(&x),
             part_in_base,

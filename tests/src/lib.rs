@@ -450,39 +450,3 @@ pub mod fuzz {
         }
     }
 }
-
-pub mod standing {
-    //! Standing postures for the posture optimiser's tests.
-
-    use ergo_core::Error;
-    use ergo_core::Real;
-    use ergo_core::kinematics::{Kinematics, Posture};
-    use ergo_core::model::{BodyModel, Side};
-    use nalgebra::{Rotation3, SVector, UnitQuaternion, Vector3};
-
-    /// Joint angles `q` with the foot on `side` where it is in the neutral
-    /// standing pose (zero posture, heel on the ground at z = 0).
-    pub fn posture<T: Real, const N: usize>(
-        model: &BodyModel<T, N>,
-        side: Side,
-        q: &SVector<T, N>,
-    ) -> Result<Posture<T, N>, Error> {
-        let mut kin = Kinematics::compute(model, &Posture::zero())?;
-        let (heel, _) = kin.heel_toe(side)?;
-        let link = model.foot(side)?.link;
-        let rotation = kin.rotation(link).ok_or(Error::MissingFoot(side))?;
-        let origin = kin.origin(link).ok_or(Error::MissingFoot(side))? - Vector3::z() * heel.z;
-        kin.update(&Posture {
-            q: *q,
-            ..Posture::zero()
-        })?;
-        kin.anchor(link, &rotation, &origin)?;
-        Ok(Posture {
-            position: kin.base_position(),
-            orientation: UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
-                *kin.base_rotation(),
-            )),
-            q: *q,
-        })
-    }
-}

@@ -539,7 +539,7 @@ proptest! {
         p.lower = SVector::repeat(-width);
         p.upper = SVector::repeat(width);
         p.cop_margin = margin;
-        let start = ergo_tests::standing::posture(&model, Side::Right, &SVector::from(q)).expect("start");
+        let start = Posture::standing(&model, Side::Right, &SVector::from(q)).expect("start");
         let mut opt = Optimizer::<f64, 5, 8>::new(Settings::default()).expect("optimiser");
         if let Ok(s) = opt.solve(&p, &start, Start::Cold)
             && s.info.feasible

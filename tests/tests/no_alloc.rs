@@ -214,7 +214,7 @@ fn posture_optimisation_does_not_allocate() {
     let muscles = ArmMuscles::mobl().expect("muscles");
     let sesc = Sesc::from_model(&model);
     let seeds = [SVector::<f64, 5>::from([0.3, 0.5, 0.0, 0.6, 1.2])];
-    let start = ergo_tests::standing::posture(
+    let start = Posture::standing(
         &model,
         Side::Right,
         &SVector::from([0.1, 0.3, 0.1, 0.8, 1.5]),

@@ -14,7 +14,7 @@ use ergo_core::optimal_posture::{
 use ergo_core::presets::{arm, whole_body};
 use ergo_core::sesc::Sesc;
 use ergo_core::workspace::{ArmRange, DEFAULT_GRID, scan};
-use ergo_tests::{standing, subject};
+use ergo_tests::subject;
 use nalgebra::{SVector, Vector3};
 
 fn deg(d: [f64; 5]) -> SVector<f64, 5> {
@@ -90,13 +90,13 @@ fn the_papers_trade_off_is_reproduced() {
         [0.0, 0.0, 0.0, 5.0, 15.0],
     ];
     let mut opt = Optimizer::<f64, 5, 8>::new(Settings::default()).expect("optimiser");
-    let start = standing::posture(&model, Side::Right, &deg(risky[0])).expect("start");
+    let start = Posture::standing(&model, Side::Right, &deg(risky[0])).expect("start");
     let with = opt.solve(&p, &start, Start::Cold).expect("solve");
     assert_eq!(with.status, Status::Converged, "{:?}", with.info);
     let sum = |t: &SVector<f64, 5>| t.abs().sum();
     let mut worst: f64 = 0.0;
     for q in risky {
-        let s = standing::posture(&model, Side::Right, &deg(q)).expect("posture");
+        let s = Posture::standing(&model, Side::Right, &deg(q)).expect("posture");
         let a = opt.solve(&p, &s, Start::Cold).expect("assess").before;
         let m = a.capacity.expect("capacity");
         assert!(with.after.capacity.expect("capacity") > m, "{q:?}: {m}");
@@ -150,7 +150,7 @@ fn warm_starts_on_a_slowly_moving_problem_take_few_iterations() {
             upper: Vector3::new(x + 0.1, 1.0, 1.5),
         });
         let q = deg([10.0, 10.0, 5.0, 60.0, 80.0 - 0.2 * k as f64]);
-        let start = standing::posture(&model, Side::Right, &q).expect("start");
+        let start = Posture::standing(&model, Side::Right, &q).expect("start");
         let s = opt
             .solve(&p, &start, if k == 0 { Start::Cold } else { Start::Warm })
             .expect("solve");
@@ -180,7 +180,7 @@ fn infeasible_constraints_are_named() {
     p.lower = deg([-20.0, 0.0, -30.0, 0.0, 10.0]);
     p.upper = deg([90.0, 120.0, 30.0, 90.0, 120.0]);
     let start =
-        standing::posture(&model, Side::Right, &deg([0.0, 0.0, 0.0, 45.0, 90.0])).expect("start");
+        Posture::standing(&model, Side::Right, &deg([0.0, 0.0, 0.0, 45.0, 90.0])).expect("start");
     let mut opt = Optimizer::<f64, 5, 8>::new(Settings::default()).expect("optimiser");
     // The part 2 m in front of the worker: out of reach.
     p.part_box = Some(PartBox {
@@ -262,7 +262,7 @@ fn whole_body_keeps_both_feet_planted() {
     q[whole_body::RIGHT_ARM + 1] = 0.3;
     q[whole_body::RIGHT_ARM + 3] = 0.5;
     q[whole_body::LUMBAR] = 0.3;
-    let start = standing::posture(&model, Side::Right, &q).expect("start");
+    let start = Posture::standing(&model, Side::Right, &q).expect("start");
     let feet = |posture: &Posture<f64, 23>| {
         let k = Kinematics::compute(&model, posture).expect("kin");
         Side::BOTH.map(|s| k.heel_toe(s).expect("foot"))
@@ -337,7 +337,7 @@ fn f32_agrees_with_f64() {
             max,
             term: CapacityTerm::AtLeast(r(0.8)),
         });
-        let start = standing::posture(&model, Side::Right, &d([10.0, 20.0, 10.0, 45.0, 90.0]))
+        let start = Posture::standing(&model, Side::Right, &d([10.0, 20.0, 10.0, 45.0, 90.0]))
             .expect("start");
         let mut opt = Optimizer::<T, 5, 8>::new(Settings::default()).expect("optimiser");
         let s = opt.solve(&p, &start, Start::Cold).expect("solve");

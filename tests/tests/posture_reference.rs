@@ -14,7 +14,7 @@ use ergo_core::optimal_posture::{
 };
 use ergo_core::sesc::Sesc;
 use ergo_core::workspace::{ArmRange, DEFAULT_GRID, scan};
-use ergo_tests::{oracle, standing, subject};
+use ergo_tests::{oracle, subject};
 use nalgebra::{SVector, Vector3};
 use serde::Deserialize;
 
@@ -112,7 +112,7 @@ fn optima_match_scipy_slsqp_on_the_sagittal_problem() {
     let mut better = 0;
     let mut worse = 0;
     for (i, c) in r.cases.iter().enumerate() {
-        let start = standing::posture(&model, Side::Right, &SVector::from(c.start)).expect("start");
+        let start = Posture::standing(&model, Side::Right, &SVector::from(c.start)).expect("start");
         // The foot is where the reference roots its model.
         let foot = Kinematics::compute(&model, &start)
             .expect("kin")

@@ -89,8 +89,8 @@ impl<T: Real> Setup<T, { sagittal::JOINTS }> {
             .map(|t| lower + (upper - lower) * real::<T>(t))
             .to_vec();
         let q = degrees([10.0, 20.0, 10.0, 45.0, 90.0]);
-        let start = ergo_tests::standing::posture(&model, Side::Right, &q).expect("start");
-        let moved = ergo_tests::standing::posture(
+        let start = Posture::standing(&model, Side::Right, &q).expect("start");
+        let moved = Posture::standing(
             &model,
             Side::Right,
             &(q + degrees([0.5, 0.5, 0.0, 0.5, -0.5])),
@@ -146,11 +146,11 @@ impl<T: Real> Setup<T, { whole_body::JOINTS }> {
         q[whole_body::RIGHT_ARM + 1] = real(0.3);
         q[whole_body::RIGHT_ARM + 3] = real(0.5);
         q[whole_body::LUMBAR] = real(0.3);
-        let start = ergo_tests::standing::posture(&model, Side::Right, &q).expect("start");
+        let start = Posture::standing(&model, Side::Right, &q).expect("start");
         let mut q2 = q;
         q2[whole_body::RIGHT_ARM + 3] += real(0.01);
         q2[whole_body::LUMBAR] += real(0.01);
-        let moved = ergo_tests::standing::posture(&model, Side::Right, &q2).expect("moved");
+        let moved = Posture::standing(&model, Side::Right, &q2).expect("moved");
         Self {
             sesc: Sesc::from_model(&model),
             model,
