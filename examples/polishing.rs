@@ -3,6 +3,10 @@
 //! prints the overloading torque ΔΓ (eq. 8) in every joint, shaped like the
 //! paper's Table 1: first for the paper's five-joint sagittal model on one
 //! foot, then for ergo's 23-joint whole-body model standing on both feet.
+//! Last, the anticipation layer (kim2021 §3.1-3.2): the optimised posture
+//! beside six REBA-risky ones, with the muscular manipulability capacity M̃
+//! and ΔΓ per joint as in the paper's Table 1, and the part target the robot
+//! is sent.
 //!
 //! Run with `cargo run -p ergo-examples --bin polishing`.
 
@@ -13,9 +17,15 @@ use ergo_core::environment::Environment;
 use ergo_core::kinematics::{Kinematics, Posture};
 use ergo_core::load::{HandLoads, Tool};
 use ergo_core::model::{BodyModel, Side};
+use ergo_core::muscle::ArmMuscles;
+use ergo_core::optimal_posture::{
+    ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start, TorqueLimits,
+};
 use ergo_core::overloading::{Overloading, overloading_torques};
+use ergo_core::presets::arm;
 use ergo_core::presets::{sagittal, whole_body};
 use ergo_core::sesc::Sesc;
+use ergo_core::workspace::{ArmRange, DEFAULT_GRID, scan};
 use nalgebra::{SVector, Vector3};
 
 /// Named arm postures: (name, shoulder flexion, elbow flexion) in degrees.
@@ -130,6 +140,119 @@ fn main() -> Result<(), Error> {
         "23-joint whole-body model, both feet (lever-rule split):",
         &rows,
         &results,
+    );
+    optimise(&a)
+}
+
+/// REBA-risky sagittal postures (hip, knee, ankle, shoulder, elbow; degrees):
+/// upper arm beyond 45° or elbow outside 60-100°, trunk or legs bent.
+const RISKY: [(&str, [f64; 5]); 6] = [
+    ("A reach, arm high", [0.0, 0.0, 0.0, 80.0, 20.0]),
+    ("B stoop, arm out", [30.0, 0.0, 0.0, 90.0, 10.0]),
+    ("C arm out, elbow 50", [0.0, 0.0, 0.0, 85.0, 50.0]),
+    ("D crouch, forearm up", [20.0, 30.0, 10.0, 10.0, 115.0]),
+    ("E stoop, reach", [45.0, 10.0, 5.0, 50.0, 30.0]),
+    ("F arm low", [0.0, 0.0, 0.0, 5.0, 15.0]),
+];
+
+/// kim2021 §3.1: minimise the weighted ΔΓ under joint limits, CoP margin,
+/// shared-workspace box and M̃ ≥ 80 %, on the five-joint model.
+fn optimise(a: &Anthropometry<f64>) -> Result<(), Error> {
+    let model = sagittal::model(a, Side::Right)?;
+    let sesc = Sesc::from_model(&model);
+    let arm_model = arm::model(a, Side::Right)?;
+    let muscles = ArmMuscles::mobl()?;
+    // M_max over the sagittal arm's workspace (no abduction or rotation).
+    let mut range = ArmRange::sampled();
+    range.upper[1] = 0.0;
+    range.lower[2] = 0.0;
+    range.upper[2] = 0.0;
+    let mut arm_kin = Kinematics::new(&arm_model);
+    let base = Posture::zero();
+    let max = scan(
+        &mut arm_kin,
+        &base,
+        Side::Right,
+        [0, 1, 2, 3],
+        &muscles,
+        &range,
+        &DEFAULT_GRID,
+        &mut [],
+    )?
+    .max;
+    let deg = |d: [f64; 5]| SVector::from(d.map(f64::to_radians));
+    let tool = Tool::new(TOOL_MASS, Vector3::zeros())?;
+    let mut p = Problem::new(
+        &model,
+        &sesc,
+        Side::Right,
+        tool,
+        Stance::Single(Side::Right),
+        TorqueLimits::sagittal(),
+    );
+    p.lower = deg([-20.0, 0.0, -30.0, 0.0, 10.0]);
+    p.upper = deg([90.0, 120.0, 30.0, 90.0, 120.0]);
+    p.part_box = Some(PartBox {
+        lower: Vector3::new(0.25, -1.0, 0.8),
+        upper: Vector3::new(0.7, 1.0, 1.5),
+    });
+    p.capacity = Some(ArmCapacity {
+        model: &arm_model,
+        muscles: &muscles,
+        joints: ArmCapacity::<f64>::SAGITTAL,
+        max,
+        term: CapacityTerm::AtLeast(0.8),
+    });
+    let seeds = [0.25, 0.5, 0.75].map(|t| p.lower + (p.upper - p.lower) * t);
+    p.seeds = &seeds;
+    let mut opt = Optimizer::<f64, 5, 8>::new(Settings::default())?;
+    println!(
+        "Posture optimisation (kim2021 §3.1): 3.4 kg tool, M̃ ≥ 80 %, CoP 2 cm inside the foot,\n\
+         part in the box x 0.25-0.70 m, z 0.80-1.50 m; the worker starts in posture A.\n"
+    );
+    print!("{:<22}", "");
+    for (name, _) in RISKY {
+        print!("{:>12}", &name[..1]);
+    }
+    println!("{:>12}", "optimum");
+    let start = Posture::standing(&model, Side::Right, &deg(RISKY[0].1))?;
+    let best = opt.solve(&p, &start, Start::Cold)?;
+    let mut columns = Vec::new();
+    for (_, q) in RISKY {
+        let s = Posture::standing(&model, Side::Right, &deg(q))?;
+        columns.push(opt.solve(&p, &s, Start::Cold)?.before);
+    }
+    columns.push(best.after);
+    print!("{:<22}", "M̃ [%]");
+    for c in &columns {
+        print!("{:>12.1}", 100.0 * c.capacity.unwrap_or(0.0));
+    }
+    println!();
+    let names = ["Hip", "Knee", "Ankle", "Shoulder", "Elbow"];
+    for (j, name) in names.iter().enumerate() {
+        print!("{:<22}", format!("ΔΓ {name} [N·m]"));
+        for c in &columns {
+            print!("{:>12.2}", c.torques[j]);
+        }
+        println!();
+    }
+    print!("{:<22}", "sum |ΔΓ| [N·m]");
+    for c in &columns {
+        print!("{:>12.2}", c.torques.abs().sum());
+    }
+    println!();
+    let q = best.posture.q.map(f64::to_degrees);
+    println!(
+        "\noptimum ({:?}, {} iterations): hip {:.1}°, knee {:.1}°, ankle {:.1}°, shoulder {:.1}°, elbow {:.1}°",
+        best.status, best.info.iterations, q[0], q[1], q[2], q[3], q[4]
+    );
+    let active: Vec<_> = opt.active().collect();
+    println!("active constraints: {active:?}");
+    let d = best.after.part - best.before.part;
+    println!(
+        "robot target (kim2021 §3.2): move the part by ({:+.3}, {:+.3}, {:+.3}) m in the world frame,\n\
+         to ({:.3}, {:.3}, {:.3}) m in the worker's current base frame Σ0",
+        d.x, d.y, d.z, best.part_in_base.x, best.part_in_base.y, best.part_in_base.z
     );
     Ok(())
 }
