@@ -247,6 +247,87 @@ pub struct PartBox<T> {
     pub upper: Vector3<T>,
 }
 
+/// A constraint on the operating hand's orientation (the "fixed hand
+/// orientation or tool axis" of kim2021 §5), as one smooth row each so it
+/// holds on the planar and the 3D model alike.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum HandOrientation<T> {
+    /// The tool axis `axis` (hand link frame, unit) within `tolerance` (rad)
+    /// of the world direction `direction` (unit): `dᵀ R a ≥ cos tol`.
+    Axis {
+        /// Tool axis in the hand link's frame.
+        axis: Vector3<T>,
+        /// Wanted world direction.
+        direction: Vector3<T>,
+        /// Largest angle between them (rad, > 0).
+        tolerance: T,
+    },
+    /// The hand link's rotation within `tolerance` (rad) of `rotation`
+    /// (world): `(tr(Rₜᵀ R) − 1) / 2 ≥ cos tol`.
+    Rotation {
+        /// Wanted hand link rotation (link to world).
+        rotation: Matrix3<T>,
+        /// Largest rotation angle from it (rad, > 0).
+        tolerance: T,
+    },
+}
+
+impl<T: Real> HandOrientation<T> {
+    fn validate(&self) -> Result<(), Error> {
+        let bad = Error::OutOfRange(Input::Optimiser("hand orientation"));
+        let unit = |v: &Vector3<T>| (v.norm() - T::one()).abs() <= real(1e-6);
+        let tol = match self {
+            HandOrientation::Axis {
+                axis,
+                direction,
+                tolerance,
+            } => {
+                finite_all(axis, Input::Optimiser("hand orientation"))?;
+                finite_all(direction, Input::Optimiser("hand orientation"))?;
+                if !unit(axis) || !unit(direction) {
+                    return Err(bad);
+                }
+                *tolerance
+            }
+            HandOrientation::Rotation {
+                rotation,
+                tolerance,
+            } => {
+                finite_all(rotation, Input::Optimiser("hand orientation"))?;
+                let orthogonal =
+                    (rotation.transpose() * rotation - Matrix3::identity()).amax() <= real(1e-6);
+                if !orthogonal || !(rotation.determinant() > T::zero()) {
+                    return Err(bad);
+                }
+                *tolerance
+            }
+        };
+        if !(tol > T::zero()) || !(tol < T::pi()) {
+            return Err(bad);
+        }
+        Ok(())
+    }
+
+    fn tolerance(&self) -> T {
+        match self {
+            HandOrientation::Axis { tolerance, .. }
+            | HandOrientation::Rotation { tolerance, .. } => *tolerance,
+        }
+    }
+
+    /// The cosine of the row: `dᵀ R a`, or `(tr(Rₜᵀ R) − 1) / 2`.
+    fn cosine(&self, r: &Matrix3<T>) -> T {
+        match self {
+            HandOrientation::Axis {
+                axis, direction, ..
+            } => direction.dot(&(r * axis)),
+            HandOrientation::Rotation { rotation, .. } => {
+                ((rotation.transpose() * r).trace() - T::one()) * real(0.5)
+            }
+        }
+    }
+}
+
 /// One posture optimisation problem.
 #[derive(Clone, Copy, Debug)]
 pub struct Problem<'a, T, const N: usize> {
@@ -274,6 +355,8 @@ pub struct Problem<'a, T, const N: usize> {
     pub part_box: Option<PartBox<T>>,
     /// The manipulability constraint or term, if any.
     pub capacity: Option<ArmCapacity<'a, T>>,
+    /// A constraint on the hand's orientation, if any.
+    pub orientation: Option<HandOrientation<T>>,
     /// Further start postures for a cold solve (joint angles). The method is
     /// local: the problem has several local optima (for the sagittal model
     /// e.g. a squat, a stoop and an upright stance), and the result is the
@@ -305,6 +388,7 @@ impl<'a, T: Real, const N: usize> Problem<'a, T, N> {
             cop_margin: real(0.02),
             part_box: None,
             capacity: None,
+            orientation: None,
             seeds: &[],
         }
     }
@@ -336,6 +420,9 @@ impl<'a, T: Real, const N: usize> Problem<'a, T, N> {
             if (0..3).any(|i| b.lower[i] > b.upper[i]) {
                 return Err(Error::OutOfRange(Input::Optimiser("part_box")));
             }
+        }
+        if let Some(o) = &self.orientation {
+            o.validate()?;
         }
         if let Some(c) = &self.capacity {
             c.muscles.validate()?;
@@ -370,6 +457,8 @@ pub enum Kind {
     PartBox(usize),
     /// The manipulability capacity (eq. 19).
     Capacity,
+    /// The hand orientation.
+    Orientation,
 }
 
 /// Optimiser settings; [`Settings::default`] picks values for the scalar.
@@ -651,6 +740,9 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
         if let Some(CapacityTerm::AtLeast(t)) = problem.capacity.map(|c| c.term) {
             rows.push(Kind::Capacity, t, inf::<T>())?;
         }
+        if let Some(o) = &problem.orientation {
+            rows.push(Kind::Orientation, o.tolerance().cos(), inf::<T>())?;
+        }
         for i in rows.len..M {
             rows.lower[i] = -inf::<T>();
             rows.upper[i] = inf::<T>();
@@ -711,6 +803,12 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
         }
         if let Some(CapacityTerm::AtLeast(_)) = p.capacity.map(|c| c.term) {
             rows[n] = capacity;
+            n += 1;
+        }
+        if let Some(o) = &p.orientation {
+            let link = p.model.hand(p.hand)?.link;
+            let r = self.kin.rotation(link).ok_or(Error::MissingHand(p.hand))?;
+            rows[n] = o.cosine(&r);
         }
         Ok(Point {
             q: *q,
@@ -885,7 +983,7 @@ fn better<T: Real, const N: usize, const M: usize>(
 /// The posture optimiser and its warm-start state. `N` joints, `M` QP rows:
 /// 6 for the foot closure in double support, one per edge of the support
 /// polygon (4 for one foot, up to 8 for two), 3 for the part box, 1 for the
-/// capacity constraint.
+/// capacity constraint, 1 for the hand orientation.
 #[derive(Clone, Debug)]
 pub struct Optimizer<T, const N: usize, const M: usize> {
     settings: Settings<T>,

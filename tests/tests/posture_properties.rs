@@ -353,3 +353,75 @@ fn f32_agrees_with_f64() {
     assert!(fa && fb);
     assert!((a - b).abs() <= 0.01 * a, "f64 {a} vs f32 {b}");
 }
+
+/// A tool axis held within 10° of horizontal-forward: the optimum keeps it
+/// there, the unconstrained optimum does not, and the constraint costs
+/// objective.
+#[test]
+fn hand_orientation_is_held() {
+    use ergo_core::optimal_posture::HandOrientation;
+    let model = subject::sagittal::<f64>().expect("model");
+    let sesc = Sesc::from_model(&model);
+    let tool = Tool::new(3.4, Vector3::zeros()).expect("tool");
+    let mut p = Problem::new(
+        &model,
+        &sesc,
+        Side::Right,
+        tool,
+        Stance::Single(Side::Right),
+        TorqueLimits::sagittal(),
+    );
+    p.lower = deg([-20.0, 0.0, -30.0, 0.0, 10.0]);
+    p.upper = deg([90.0, 120.0, 30.0, 90.0, 120.0]);
+    p.part_box = Some(PartBox {
+        lower: Vector3::new(0.25, -1.0, 0.8),
+        upper: Vector3::new(0.7, 1.0, 1.5),
+    });
+    let start = Posture::standing(&model, Side::Right, &deg([10.0, 20.0, 10.0, 45.0, 90.0]))
+        .expect("start");
+    let mut opt = Optimizer::<f64, 5, 9>::new(Settings::default()).expect("optimiser");
+    // The forearm's long axis (hand link −z) should point forward (world +x).
+    let axis = -Vector3::z();
+    let direction = Vector3::x();
+    let angle = |s: &ergo_core::optimal_posture::Solution<f64, 5>| {
+        let kin = Kinematics::compute(&model, &s.posture).expect("kin");
+        let r = kin
+            .rotation(model.hand(Side::Right).expect("hand").link)
+            .expect("link");
+        direction
+            .dot(&(r * axis))
+            .clamp(-1.0, 1.0)
+            .acos()
+            .to_degrees()
+    };
+    let free = opt.solve(&p, &start, Start::Cold).expect("solve");
+    p.orientation = Some(HandOrientation::Axis {
+        axis,
+        direction,
+        tolerance: 10f64.to_radians(),
+    });
+    let held = opt.solve(&p, &start, Start::Cold).expect("solve");
+    assert_eq!(held.status, Status::Converged, "{:?}", held.info);
+    println!("free {:.1}°, held {:.1}°", angle(&free), angle(&held));
+    assert!(angle(&free) > 10.5, "{}", angle(&free));
+    assert!(angle(&held) <= 10.0 + 1e-4, "{}", angle(&held));
+    assert!(held.after.objective >= free.after.objective);
+    // A full rotation target: the hand link as in the held optimum.
+    let kin = Kinematics::compute(&model, &held.posture).expect("kin");
+    let rotation = kin
+        .rotation(model.hand(Side::Right).expect("hand").link)
+        .expect("link");
+    p.orientation = Some(HandOrientation::Rotation {
+        rotation,
+        tolerance: 5f64.to_radians(),
+    });
+    let s = opt.solve(&p, &start, Start::Cold).expect("solve");
+    assert!(s.info.feasible, "{:?}", s.info);
+    // Bad targets are refused.
+    p.orientation = Some(HandOrientation::Axis {
+        axis: Vector3::new(0.0, 0.0, 2.0),
+        direction,
+        tolerance: 0.1,
+    });
+    assert!(opt.solve(&p, &start, Start::Cold).is_err());
+}
