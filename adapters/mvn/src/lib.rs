@@ -54,6 +54,7 @@ pub mod header;
 pub mod items;
 pub mod message;
 pub mod meta;
+pub mod reassembly;
 pub mod scaling;
 pub mod segments;
 pub mod timecode;
