@@ -52,6 +52,7 @@ pub mod com;
 pub mod error;
 pub mod header;
 pub mod items;
+pub mod mapping;
 pub mod message;
 pub mod meta;
 pub mod reassembly;
