@@ -523,7 +523,7 @@ fn complete(given: impl Iterator<Item = usize>) -> [usize; 3] {
 
 /// Angles `[a, b, c]` with `R = R_i(a) R_j(b) R_k(c)` for distinct axes
 /// `[i, j, k]`; `b` is in `[−π/2, π/2]`.
-pub(crate) fn decompose<T: Real>(r: &Matrix3<T>, [i, j, k]: [usize; 3]) -> [T; 3] {
+pub fn decompose<T: Real>(r: &Matrix3<T>, [i, j, k]: [usize; 3]) -> [T; 3] {
     // +1 for the cyclic orders (x y z, y z x, z x y), −1 for the others.
     let e = if (j + 3 - i) % 3 == 1 {
         T::one()

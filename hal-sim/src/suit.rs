@@ -1,0 +1,711 @@
+//! A simulated Xsens MVN suit: scripted workers streamed over UDP in the
+//! MXTP format of `protocols/mvn.md`, with fault injection.
+//!
+//! Each [`Character`] is ergo-core's `whole_body` model driven by a script
+//! (posture as a function of time). Per sample the suit emits, per
+//! character: segment poses (02, §4.2), joint angles (20, §4.6), linear
+//! segment kinematics (21, §4.7), the centre of mass (24, 36-byte form,
+//! §4.11) and the time code (25, §4.12), with meta data (12, §4.5) every
+//! `meta_every` samples; optional props and finger segments (§5) and the
+//! split form of type 02 (§1). All bytes come from `ergo-mvn`'s emitters.
+//!
+//! What the simulated stream contains:
+//! - Segment orientations are the world orientations of the ergo links the
+//!   segments ride on (pelvis and L5 on the base; L3 to head and both
+//!   shoulders on the trunk; upper arm, forearm and hand, upper leg, lower
+//!   leg, foot and toe on their limb links), and segment origins are the
+//!   joint centres (pelvis: Σ0; hand: the grip point; toe: the toe point;
+//!   spine points evenly between the lumbar joint and the shoulder line).
+//!   Props and fingers are rigid with the hand.
+//! - The CoM of type 24 is ergo-core's model CoM (`Kinematics::com`);
+//!   velocities and accelerations (21, 24) are central differences of the
+//!   script over ±1 ms.
+//! - Type-20 angles of the joints ergo models are its joint angles in the
+//!   convention of `ergo_mvn::mapping` (`(x, y, z)` = second, third, first
+//!   joint of the group, in degrees); the other joints get the ZXY
+//!   decomposition of the simulated relative segment rotation about
+//!   (lateral, anterior, vertical) axes, zero for segments that are rigid
+//!   in the model; `Vertical_Pelvis` and `Vertical_T8` decompose the world
+//!   orientation.
+//!
+//! Faults ([`Faults`]): loss, duplication, reordering, truncation, and a
+//! stalled stream, drawn from a seeded generator so tests are repeatable.
+
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use ergo_core::anthropometry::Anthropometry;
+use ergo_core::kinematics::{Kinematics, Posture};
+use ergo_core::model::{BodyModel, LinkId, Side};
+use ergo_core::presets::whole_body;
+use ergo_mvn::mapping::{WHOLE_BODY, decompose};
+use ergo_mvn::reassembly::split;
+use ergo_mvn::segments::{FINGER_SEGMENTS, JOINT_TABLE, Segment, SegmentKind};
+use ergo_mvn::{
+    CenterOfMass, ComMotion, DatagramCounter, Header, JointAngle, LinearKinematics, Message,
+    MessageType, MetaData, QuatPose, TimeCode,
+};
+use nalgebra::{Matrix3, Rotation3, SVector, UnitQuaternion, Vector3};
+
+/// Joint count of the simulated body.
+const N: usize = whole_body::JOINTS;
+
+/// Posture of a worker at time `t` (s).
+pub type Script = Box<dyn Fn(f64) -> Posture<f64, N> + Send>;
+
+/// Why a suit could not be built.
+#[derive(Debug)]
+pub enum SuitError {
+    /// The anthropometry or model was refused by ergo-core.
+    Model(ergo_core::Error),
+    /// The rate is outside 60–240 Hz.
+    Rate,
+    /// More than 4 props, duplicate character IDs, or no character.
+    Config(&'static str),
+    /// The emitter refused a datagram.
+    Wire(ergo_mvn::Error),
+}
+
+impl std::fmt::Display for SuitError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SuitError::Model(e) => write!(f, "model: {e}"),
+            SuitError::Rate => f.write_str("rate outside 60-240 Hz"),
+            SuitError::Config(what) => write!(f, "configuration: {what}"),
+            SuitError::Wire(e) => write!(f, "emit: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for SuitError {}
+
+impl From<ergo_core::Error> for SuitError {
+    fn from(e: ergo_core::Error) -> Self {
+        SuitError::Model(e)
+    }
+}
+
+impl From<ergo_mvn::Error> for SuitError {
+    fn from(e: ergo_mvn::Error) -> Self {
+        SuitError::Wire(e)
+    }
+}
+
+/// One streamed worker (an MVN character).
+pub struct Character {
+    /// Character ID (header byte 16).
+    pub id: u8,
+    /// Display name (type 12).
+    pub name: String,
+    /// Body dimensions of the worker.
+    pub anthropometry: Anthropometry<f64>,
+    /// The motion.
+    pub script: Script,
+    /// Number of props, 0–4, held in the right hand.
+    pub props: u8,
+    /// Whether gloves stream the 40 finger segments.
+    pub fingers: bool,
+}
+
+impl std::fmt::Debug for Character {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Character")
+            .field("id", &self.id)
+            .field("name", &self.name)
+            .field("props", &self.props)
+            .field("fingers", &self.fingers)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The suit's settings.
+#[derive(Debug)]
+pub struct SuitConfig {
+    /// Sample rate, 60–240 Hz.
+    pub rate_hz: f64,
+    /// The characters, each with a distinct ID.
+    pub characters: Vec<Character>,
+    /// Split type 02 into parts of this many items (§1); `None` sends it whole.
+    pub split_items: Option<u8>,
+    /// Send meta data (12) every this many samples (0: never).
+    pub meta_every: u32,
+    /// Time of day of the stream's start (ms after midnight), for type 25.
+    pub start_of_day_ms: u64,
+}
+
+struct Body {
+    character: Character,
+    model: BodyModel<f64, N>,
+}
+
+/// The simulated suit: builds the datagrams of each sample.
+#[derive(Debug)]
+pub struct Suit {
+    bodies: Vec<Body>,
+    rate_hz: f64,
+    split_items: Option<u8>,
+    meta_every: u32,
+    start_of_day_ms: u64,
+    sample: u32,
+}
+
+impl std::fmt::Debug for Body {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.character.fmt(f)
+    }
+}
+
+/// Central-difference step for velocities and accelerations (s).
+const H: f64 = 1e-3;
+
+/// The ergo link each body segment rides on, for the `whole_body` model.
+fn link(segment: Segment) -> LinkId {
+    use Segment::*;
+    use whole_body::{LEFT_ARM, LEFT_LEG, LUMBAR, RIGHT_ARM, RIGHT_LEG};
+    LinkId::Joint(match segment {
+        Pelvis | L5 => return LinkId::Base,
+        L3 | T12 | T8 | Neck | Head | RightShoulder | LeftShoulder => LUMBAR + 2,
+        RightUpperArm => RIGHT_ARM + 2,
+        RightForearm | RightHand => RIGHT_ARM + 3,
+        LeftUpperArm => LEFT_ARM + 2,
+        LeftForearm | LeftHand => LEFT_ARM + 3,
+        RightUpperLeg => RIGHT_LEG + 2,
+        RightLowerLeg => RIGHT_LEG + 3,
+        RightFoot | RightToe => RIGHT_LEG + 5,
+        LeftUpperLeg => LEFT_LEG + 2,
+        LeftLowerLeg => LEFT_LEG + 3,
+        LeftFoot | LeftToe => LEFT_LEG + 5,
+    })
+}
+
+/// A segment's origin in the frame of the link it rides on.
+fn origin(model: &BodyModel<f64, N>, a: &Anthropometry<f64>, segment: Segment) -> Vector3<f64> {
+    use Segment::*;
+    let lumbar = model.joints()[whole_body::LUMBAR].origin;
+    // The shoulder line above the lumbar joint, in the trunk frame.
+    let shoulders = model.joints()[whole_body::RIGHT_ARM].origin.z;
+    let spine = |f: f64| Vector3::z() * (shoulders * f);
+    let hand = |s| model.hand(s).map_or(Vector3::zeros(), |h| h.grip);
+    let toe = |s| model.foot(s).map_or(Vector3::zeros(), |f| f.toe);
+    match segment {
+        Pelvis | RightUpperArm | RightForearm | LeftUpperArm | LeftForearm => Vector3::zeros(),
+        RightUpperLeg | RightLowerLeg | RightFoot | LeftUpperLeg | LeftLowerLeg | LeftFoot => {
+            Vector3::zeros()
+        }
+        L5 => lumbar * 0.5,
+        L3 => spine(0.0),
+        T12 => spine(1.0 / 3.0),
+        T8 => spine(2.0 / 3.0),
+        Neck | RightShoulder | LeftShoulder => spine(1.0),
+        Head => spine(1.0) + Vector3::z() * (0.5 * a.head.length),
+        RightHand => hand(Side::Right),
+        LeftHand => hand(Side::Left),
+        RightToe => toe(Side::Right),
+        LeftToe => toe(Side::Left),
+    }
+}
+
+/// World pose of every body segment in one posture.
+struct Frame {
+    position: [Vector3<f64>; 23],
+    rotation: [Matrix3<f64>; 23],
+    com: Vector3<f64>,
+}
+
+fn quat(r: &Matrix3<f64>) -> [f32; 4] {
+    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r));
+    [q.w as f32, q.i as f32, q.j as f32, q.k as f32]
+}
+
+fn f32s(v: &Vector3<f64>) -> [f32; 3] {
+    [v.x as f32, v.y as f32, v.z as f32]
+}
+
+impl Body {
+    fn frame(&self, posture: &Posture<f64, N>) -> Result<Frame, SuitError> {
+        let kin = Kinematics::compute(&self.model, posture)?;
+        let a = &self.character.anthropometry;
+        let mut f = Frame {
+            position: [Vector3::zeros(); 23],
+            rotation: [Matrix3::identity(); 23],
+            com: kin.com(),
+        };
+        for s in Segment::ALL {
+            let l = link(s);
+            let missing = || SuitError::Config("segment link");
+            f.rotation[s.index()] = kin.rotation(l).ok_or_else(missing)?;
+            f.position[s.index()] = kin
+                .point(l, &origin(&self.model, a, s))
+                .ok_or_else(missing)?;
+        }
+        Ok(f)
+    }
+
+    fn frames(&self, t: f64) -> Result<[Frame; 3], SuitError> {
+        let s = &self.character.script;
+        Ok([
+            self.frame(&s(t - H))?,
+            self.frame(&s(t))?,
+            self.frame(&s(t + H))?,
+        ])
+    }
+}
+
+/// Velocity and acceleration from three samples `H` apart.
+fn differences(
+    before: &Vector3<f64>,
+    now: &Vector3<f64>,
+    after: &Vector3<f64>,
+) -> [Vector3<f64>; 2] {
+    [
+        (after - before) / (2.0 * H),
+        (after - 2.0 * now + before) / (H * H),
+    ]
+}
+
+impl Suit {
+    /// A suit streaming `config.characters`.
+    pub fn new(config: SuitConfig) -> Result<Self, SuitError> {
+        if !(60.0..=240.0).contains(&config.rate_hz) {
+            return Err(SuitError::Rate);
+        }
+        if config.characters.is_empty() {
+            return Err(SuitError::Config("no character"));
+        }
+        let mut bodies = Vec::new();
+        for character in config.characters {
+            if character.props > 4 {
+                return Err(SuitError::Config("more than 4 props"));
+            }
+            if bodies.iter().any(|b: &Body| b.character.id == character.id) {
+                return Err(SuitError::Config("duplicate character ID"));
+            }
+            let model = whole_body::model(&character.anthropometry)?;
+            bodies.push(Body { character, model });
+        }
+        Ok(Self {
+            bodies,
+            rate_hz: config.rate_hz,
+            split_items: config.split_items,
+            meta_every: config.meta_every,
+            start_of_day_ms: config.start_of_day_ms,
+            sample: 0,
+        })
+    }
+
+    /// The sample period (s).
+    pub fn period(&self) -> f64 {
+        1.0 / self.rate_hz
+    }
+
+    /// The sample counter of the next sample.
+    pub fn next_sample(&self) -> u32 {
+        self.sample
+    }
+
+    /// The model of character `id`, as the suit moves it.
+    pub fn model(&self, id: u8) -> Option<&BodyModel<f64, N>> {
+        self.body(id).map(|b| &b.model)
+    }
+
+    fn body(&self, id: u8) -> Option<&Body> {
+        self.bodies.iter().find(|b| b.character.id == id)
+    }
+
+    /// The posture of character `id` at time `t`.
+    pub fn posture(&self, id: u8, t: f64) -> Option<Posture<f64, N>> {
+        self.body(id).map(|b| (b.character.script)(t))
+    }
+
+    /// Every datagram of the next sample at time `t` (s), all characters,
+    /// in the order 12 (when due), 02, 20, 21, 24, 25; advances the sample counter.
+    pub fn sample(&mut self, t: f64) -> Result<Vec<Vec<u8>>, SuitError> {
+        let mut out = Vec::new();
+        for body in &self.bodies {
+            self.emit_character(body, t, &mut out)?;
+        }
+        self.sample = self.sample.wrapping_add(1);
+        Ok(out)
+    }
+
+    fn emit_character(&self, body: &Body, t: f64, out: &mut Vec<Vec<u8>>) -> Result<(), SuitError> {
+        let c = &body.character;
+        let fingers = if c.fingers { FINGER_SEGMENTS as u8 } else { 0 };
+        let header = |t_: MessageType| Header {
+            message_type: t_,
+            sample_counter: self.sample,
+            datagram_counter: DatagramCounter::SINGLE,
+            item_count: 0,
+            time_code: (t.max(0.0) * 1000.0) as u32,
+            character_id: c.id,
+            body_segments: 23,
+            props: c.props,
+            fingers,
+        };
+        let mut buf = vec![0u8; 4096];
+        let push = |len: usize, buf: &[u8], out: &mut Vec<Vec<u8>>| out.push(buf[..len].to_vec());
+        if self.meta_every > 0 && self.sample.is_multiple_of(self.meta_every) {
+            let text = format!(
+                "name:{}\ncolor:{:06X}\nxmid:{:08X}\n",
+                c.name,
+                0x3366cc,
+                0x0012_3400 + u32::from(c.id)
+            );
+            let meta = MetaData::new(&text).ok_or(SuitError::Config("meta text"))?;
+            let len = Message::emit_single(
+                &header(MessageType::MetaData),
+                &ergo_mvn::Body::MetaData(meta),
+                &mut buf,
+            )?;
+            push(len, &buf, out);
+        }
+        let frames = body.frames(t)?;
+        let now = &frames[1];
+        let len = Message::emit_items(
+            &header(MessageType::PoseQuaternion),
+            &pose_items(now, c),
+            &mut buf,
+        )?;
+        match self.split_items {
+            Some(per) => {
+                let mut scratch = vec![0u8; 4096];
+                split(&buf[..len], per, &mut scratch, |p| out.push(p.to_vec()))?;
+            }
+            None => push(len, &buf, out),
+        }
+        let posture = (c.script)(t);
+        let len = Message::emit_items(
+            &header(MessageType::JointAngles),
+            &joint_items(now, &posture.q),
+            &mut buf,
+        )?;
+        push(len, &buf, out);
+        let linear: Vec<LinearKinematics> = Segment::ALL
+            .iter()
+            .map(|s| {
+                let i = s.index();
+                let [v, a] = differences(
+                    &frames[0].position[i],
+                    &now.position[i],
+                    &frames[2].position[i],
+                );
+                LinearKinematics {
+                    segment: s.id(),
+                    position: f32s(&now.position[i]),
+                    velocity: f32s(&v),
+                    acceleration: f32s(&a),
+                }
+            })
+            .collect();
+        let len = Message::emit_items(&header(MessageType::LinearKinematics), &linear, &mut buf)?;
+        push(len, &buf, out);
+        let [v, a] = differences(&frames[0].com, &now.com, &frames[2].com);
+        let com = CenterOfMass {
+            position: f32s(&now.com),
+            motion: Some(ComMotion {
+                velocity: f32s(&v),
+                acceleration: f32s(&a),
+            }),
+        };
+        let len = Message::emit_single(
+            &header(MessageType::CenterOfMass),
+            &ergo_mvn::Body::CenterOfMass(com),
+            &mut buf,
+        )?;
+        push(len, &buf, out);
+        let tc = TimeCode::from_millis(self.start_of_day_ms + (t.max(0.0) * 1000.0) as u64);
+        let len = Message::emit_single(
+            &header(MessageType::TimeCode),
+            &ergo_mvn::Body::TimeCode(tc),
+            &mut buf,
+        )?;
+        push(len, &buf, out);
+        Ok(())
+    }
+}
+
+/// Type-02 items: body segments, then props, then left and right fingers.
+fn pose_items(f: &Frame, c: &Character) -> Vec<QuatPose> {
+    let body = Segment::ALL.iter().map(|s| (SegmentKind::Body(*s), *s));
+    let props = (0..c.props).map(|n| (SegmentKind::Prop(n), Segment::RightHand));
+    let fingers = (0..if c.fingers { 20 } else { 0 }).flat_map(|n| {
+        [(SegmentKind::LeftFinger(n), Segment::LeftHand)]
+            .into_iter()
+            .chain([(SegmentKind::RightFinger(n), Segment::RightHand)])
+    });
+    let (left, right): (Vec<_>, Vec<_>) =
+        fingers.partition(|(k, _)| matches!(k, SegmentKind::LeftFinger(_)));
+    body.chain(props)
+        .chain(left)
+        .chain(right)
+        .map(|(kind, carrier)| {
+            let i = carrier.index();
+            // Props and finger segments sit a little beyond the grip point, along the hand.
+            let offset = match kind {
+                SegmentKind::Body(_) => 0.0,
+                SegmentKind::Prop(n) => 0.02 * f64::from(n + 1),
+                SegmentKind::LeftFinger(n) | SegmentKind::RightFinger(n) => {
+                    0.004 * f64::from(n + 1)
+                }
+            };
+            let p = f.position[i] - f.rotation[i] * Vector3::z() * offset;
+            QuatPose {
+                segment: kind.id(c.props),
+                position: f32s(&p),
+                orientation: quat(&f.rotation[i]),
+            }
+        })
+        .collect()
+}
+
+/// Type-20 items for the 28 joints of §6.
+fn joint_items(f: &Frame, q: &SVector<f64, N>) -> Vec<JointAngle> {
+    JOINT_TABLE
+        .iter()
+        .enumerate()
+        .map(|(index, &(_, parent, child))| {
+            let group = WHOLE_BODY.iter().find(|g| g.joint == index);
+            let [x, y, z] = match group {
+                Some(g) => {
+                    let a = |k: usize| if k < g.count { q[g.first + k] } else { 0.0 };
+                    [a(1), a(2), a(0)]
+                }
+                None => relative_angles(f, parent, child),
+            };
+            JointAngle {
+                parent,
+                child,
+                angles_deg: [x, y, z].map(|r| r.to_degrees() as f32),
+            }
+        })
+        .collect()
+}
+
+/// ZXY angles `(x, y, z)` of the child segment relative to the parent
+/// (the world for `Vertical_*`), about the lateral (−y), anterior (x) and
+/// vertical (z) axes.
+fn relative_angles(f: &Frame, parent: i32, child: i32) -> [f64; 3] {
+    let rot = |point: i32| {
+        Segment::from_id(point / 256).map_or(Matrix3::identity(), |s| f.rotation[s.index()])
+    };
+    let r = if parent == child {
+        rot(child)
+    } else {
+        rot(parent).transpose() * rot(child)
+    };
+    let [a, b, c] = decompose(&r, [1, 0, 2]);
+    [b, c, -a]
+}
+
+/// Which faults to inject, each with a probability per datagram.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Faults {
+    /// Drop the datagram.
+    pub loss: f64,
+    /// Send it twice.
+    pub duplicate: f64,
+    /// Hold it back and send it after the next one.
+    pub reorder: f64,
+    /// Cut it short at a random length.
+    pub truncate: f64,
+    /// Send nothing between these times (s): a stalled stream.
+    pub stall: Option<(f64, f64)>,
+    /// Seed of the generator.
+    pub seed: u64,
+}
+
+/// Counts of what the injector did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FaultStats {
+    /// Datagrams passed on unchanged.
+    pub passed: u64,
+    /// Dropped.
+    pub lost: u64,
+    /// Duplicated.
+    pub duplicated: u64,
+    /// Reordered.
+    pub reordered: u64,
+    /// Truncated.
+    pub truncated: u64,
+    /// Withheld while stalled.
+    pub stalled: u64,
+}
+
+/// Applies [`Faults`] to a stream of datagrams.
+#[derive(Debug)]
+pub struct FaultInjector {
+    faults: Faults,
+    state: u64,
+    held: Option<Vec<u8>>,
+    stats: FaultStats,
+}
+
+impl FaultInjector {
+    /// An injector with the given faults.
+    pub fn new(faults: Faults) -> Self {
+        Self {
+            faults,
+            state: faults.seed ^ 0x9e37_79b9_7f4a_7c15,
+            held: None,
+            stats: FaultStats::default(),
+        }
+    }
+
+    /// The counters.
+    pub fn stats(&self) -> FaultStats {
+        self.stats
+    }
+
+    /// A uniform number in [0, 1) (splitmix64).
+    fn uniform(&mut self) -> f64 {
+        self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn chance(&mut self, p: f64) -> bool {
+        p > 0.0 && self.uniform() < p
+    }
+
+    /// The datagrams to send at time `t` in place of `datagrams`.
+    pub fn apply(&mut self, t: f64, datagrams: Vec<Vec<u8>>) -> Vec<Vec<u8>> {
+        if self
+            .faults
+            .stall
+            .is_some_and(|(from, to)| (from..to).contains(&t))
+        {
+            self.stats.stalled += datagrams.len() as u64;
+            return Vec::new();
+        }
+        let mut out = Vec::new();
+        for mut d in datagrams {
+            if self.chance(self.faults.loss) {
+                self.stats.lost += 1;
+                continue;
+            }
+            if self.chance(self.faults.truncate) {
+                let keep = (self.uniform() * d.len() as f64) as usize;
+                d.truncate(keep);
+                self.stats.truncated += 1;
+            } else {
+                self.stats.passed += 1;
+            }
+            if self.chance(self.faults.duplicate) {
+                out.push(d.clone());
+                self.stats.duplicated += 1;
+            }
+            if self.held.is_none() && self.chance(self.faults.reorder) {
+                self.held = Some(d);
+                self.stats.reordered += 1;
+                continue;
+            }
+            out.push(d);
+            out.extend(self.held.take());
+        }
+        out
+    }
+}
+
+/// A suit streaming in real time on its own thread; stops when dropped.
+#[derive(Debug)]
+pub struct Streamer {
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<Result<(), SuitError>>>,
+}
+
+impl Streamer {
+    /// Streams `suit` from 127.0.0.1 to `target` at the suit's rate, with `faults`.
+    pub fn start(mut suit: Suit, faults: Faults, target: SocketAddr) -> std::io::Result<Self> {
+        let socket = UdpSocket::bind("127.0.0.1:0")?;
+        let stop = Arc::new(AtomicBool::new(false));
+        let flag = Arc::clone(&stop);
+        let thread = std::thread::spawn(move || {
+            let mut faults = FaultInjector::new(faults);
+            let start = Instant::now();
+            let period = Duration::from_secs_f64(suit.period());
+            let mut next = start;
+            while !flag.load(Ordering::Relaxed) {
+                let t = next.duration_since(start).as_secs_f64();
+                for d in faults.apply(t, suit.sample(t)?) {
+                    // A receiver that is not (yet) listening is not the suit's fault.
+                    let _ = socket.send_to(&d, target);
+                }
+                next += period;
+                std::thread::sleep(next.saturating_duration_since(Instant::now()));
+            }
+            Ok(())
+        });
+        Ok(Self {
+            stop,
+            thread: Some(thread),
+        })
+    }
+
+    /// Stops the stream and reports how it ended.
+    pub fn stop(mut self) -> Result<(), SuitError> {
+        self.halt()
+    }
+
+    fn halt(&mut self) -> Result<(), SuitError> {
+        self.stop.store(true, Ordering::Relaxed);
+        match self.thread.take().map(JoinHandle::join) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err(SuitError::Config("streamer thread panicked")),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for Streamer {
+    fn drop(&mut self) {
+        let _ = self.halt();
+    }
+}
+
+/// Scripted workers.
+pub mod scripts {
+    use super::*;
+
+    /// A worker who lifts a tool from knee height to chest height and puts
+    /// it back, once every `period` seconds: hips, knees and lumbar flex
+    /// (feet flat, pelvis lowered so the ankles stay on the ground), both
+    /// shoulders flex and the elbows bend, with a small trunk twist to the
+    /// right and asymmetric arms so every joint group moves.
+    pub fn lifting(a: &Anthropometry<f64>, period: f64) -> Script {
+        let (thigh, shank, ankle) = (a.thigh.length, a.shank.length, a.ankle_height);
+        Box::new(move |t| {
+            // 0 when upright, 1 at the bottom of the lift.
+            let s = 0.5 - 0.5 * (std::f64::consts::TAU * t / period).cos();
+            let hip = 0.9 * s;
+            let knee = 1.2 * s;
+            let mut q = SVector::<f64, N>::zeros();
+            for leg in [whole_body::RIGHT_LEG, whole_body::LEFT_LEG] {
+                q[leg] = hip;
+                q[leg + 3] = knee;
+                q[leg + 4] = knee - hip;
+            }
+            q[whole_body::LUMBAR] = 0.5 * s;
+            q[whole_body::LUMBAR + 2] = -0.1 * s;
+            for (arm, k) in [(whole_body::RIGHT_ARM, 1.0), (whole_body::LEFT_ARM, 0.9)] {
+                q[arm] = 0.3 + 0.6 * (1.0 - s) * k;
+                q[arm + 1] = 0.1 * k;
+                q[arm + 2] = 0.2 * s;
+                q[arm + 3] = 1.2 - 0.5 * s * k;
+            }
+            // Pelvis placed so that both ankles stay at (0, ±w, ankle height).
+            let shank_pitch = hip - knee;
+            let x = -(thigh * hip.sin() + shank * shank_pitch.sin());
+            let z = ankle + thigh * hip.cos() + shank * shank_pitch.cos();
+            Posture {
+                position: Vector3::new(x, 0.0, z),
+                orientation: UnitQuaternion::identity(),
+                q,
+            }
+        })
+    }
+}
