@@ -56,6 +56,8 @@ pub mod mapping;
 pub mod message;
 pub mod meta;
 pub mod reassembly;
+#[cfg(feature = "std")]
+pub mod receiver;
 pub mod scaling;
 pub mod segments;
 pub mod timecode;

@@ -190,17 +190,18 @@ impl InFlight {
     }
 }
 
-/// Joins split samples in a buffer the caller owns.
+/// Joins split samples in a buffer the caller owns (any `AsMut<[u8]>`:
+/// `&mut [u8]`, an array, or a `Vec` under std).
 #[derive(Debug)]
-pub struct Reassembler<'b> {
-    buf: &'b mut [u8],
+pub struct Reassembler<B> {
+    buf: B,
     flight: Option<InFlight>,
     stats: Stats,
 }
 
-impl<'b> Reassembler<'b> {
+impl<B: AsRef<[u8]> + AsMut<[u8]>> Reassembler<B> {
     /// A reassembler that joins samples of up to `buf.len()` bytes (header included).
-    pub fn new(buf: &'b mut [u8]) -> Self {
+    pub fn new(buf: B) -> Self {
         Self {
             buf,
             flight: None,
@@ -229,7 +230,9 @@ impl<'b> Reassembler<'b> {
             }
             Ok(Step::Single) => Ok(Outcome::Complete(datagram)),
             Ok(Step::Pending) => Ok(Outcome::Pending),
-            Ok(Step::Joined(len)) => Ok(Outcome::Complete(self.buf.get(..len).unwrap_or(&[]))),
+            Ok(Step::Joined(len)) => Ok(Outcome::Complete(
+                self.buf.as_ref().get(..len).unwrap_or(&[]),
+            )),
         }
     }
 
@@ -258,7 +261,7 @@ impl<'b> Reassembler<'b> {
         if needed - HEADER_LEN > usize::from(u16::MAX) || items > 255 {
             return Err(ReassemblyError::TooLarge);
         }
-        let available = self.buf.len();
+        let available = self.buf.as_ref().len();
         if needed > available {
             return Err(ReassemblyError::BufferTooSmall { needed, available });
         }
@@ -268,8 +271,9 @@ impl<'b> Reassembler<'b> {
             .sum();
         let at = HEADER_LEN + before;
         let end = HEADER_LEN + flight.used;
-        self.buf.copy_within(at..end, at + payload.len());
-        if let Some(dst) = self.buf.get_mut(at..at + payload.len()) {
+        let buf = self.buf.as_mut();
+        buf.copy_within(at..end, at + payload.len());
+        if let Some(dst) = buf.get_mut(at..at + payload.len()) {
             dst.copy_from_slice(payload);
         }
         if part == 0 {
@@ -337,7 +341,7 @@ impl<'b> Reassembler<'b> {
             item_count: flight.items as u8,
             ..flight.header
         };
-        header.emit(flight.used, self.buf)?;
+        header.emit(flight.used, self.buf.as_mut())?;
         Ok(Step::Joined(HEADER_LEN + flight.used))
     }
 }
