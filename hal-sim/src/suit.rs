@@ -338,7 +338,8 @@ impl Suit {
             message_type: t_,
             sample_counter: self.sample,
             datagram_counter: DatagramCounter::SINGLE,
-            item_count: 0,
+            // Replaced by the list length for item types; 1 for 12, 24, 25.
+            item_count: 1,
             time_code: (t.max(0.0) * 1000.0) as u32,
             character_id: c.id,
             body_segments: 23,

@@ -254,7 +254,7 @@ impl Item for TrackerKinematics {
 ///
 /// Built by [`crate::Message::parse`], which has checked the length and that
 /// every float is finite, so each step is a plain big-endian read.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Items<'a, I> {
     bytes: &'a [u8],
     _item: PhantomData<I>,

@@ -20,9 +20,12 @@ use crate::timecode::TimeCode;
 
 /// A typed payload.
 ///
+/// Equality compares the decoded values (for item lists: their bytes, which
+/// are finite after parsing).
+///
 /// Fixed-size item lists are [`Items`] iterators over the datagram's bytes;
 /// to emit a list of item values use [`Message::emit_items`].
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Body<'a> {
     /// Type 01.
     PoseEuler(Items<'a, EulerPose>),
@@ -51,7 +54,7 @@ pub enum Body<'a> {
 }
 
 /// A parsed datagram.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Message<'a> {
     /// The header.
     pub header: Header,
@@ -118,9 +121,10 @@ impl<'a> Message<'a> {
         Ok(HEADER_LEN + len)
     }
 
-    /// Writes a datagram of a variable-layout type (12, 13, 24, 25) and
-    /// returns its length. The item count is 1, as in the Xsens sample SDK
-    /// (the fact sheet leaves it unspecified for these types).
+    /// Writes a datagram with a typed payload and returns its length. For the
+    /// variable-layout types (12, 13, 24, 25) and unknown ones the header's
+    /// item count is written as given (the fact sheet leaves it unspecified;
+    /// the Xsens sample SDK uses 1); for item lists it is their length.
     pub fn emit_single(header: &Header, body: &Body<'_>, buf: &mut [u8]) -> Result<usize, Error> {
         let (t, len) = match body {
             Body::MetaData(m) => (MessageType::MetaData, m.buffer_len()),
@@ -140,7 +144,7 @@ impl<'a> Message<'a> {
                 return Self::emit_raw::<TrackerKinematics>(header, i, buf);
             }
         };
-        let out = frame(header, t, 1, len, buf)?;
+        let out = frame(header, t, header.item_count, len, buf)?;
         match body {
             Body::MetaData(m) => m.write(out),
             Body::Scaling(s) => s.write(out),

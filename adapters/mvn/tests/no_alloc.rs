@@ -1,0 +1,144 @@
+//! No allocation per datagram: a counting global allocator, armed only
+//! around the calls on this thread, sees none while datagrams of every type
+//! are parsed and iterated, split samples reassembled, samples mapped onto
+//! both presets, and the std receiver handles a whole sample.
+
+// A global allocator is an unsafe trait; ergo-mvn itself forbids unsafe code.
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use ergo_core::anthropometry::{Anthropometry, Sex};
+use ergo_core::model::Side;
+use ergo_core::presets::{sagittal, whole_body};
+use ergo_hal_sim::suit::{Character, Suit, SuitConfig, scripts};
+use ergo_mvn::mapping::{Mapping, SegmentPoses};
+use ergo_mvn::reassembly::{Outcome, Reassembler};
+use ergo_mvn::receiver::{Disposition, Receiver, ReceiverConfig};
+use ergo_mvn::{Body, Message};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if ARMED.with(Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
+        // SAFETY: forwarding the caller's layout to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `System.alloc` with this layout.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    ARMED.with(|a| a.set(true));
+    let r = f();
+    ARMED.with(|a| a.set(false));
+    (r, ALLOCATIONS.load(Ordering::SeqCst) - before)
+}
+
+/// Touches every decoded value so nothing is optimised away.
+fn consume(m: &Message<'_>) -> f32 {
+    match &m.body {
+        Body::PoseQuaternion(i) => i.clone().map(|p| p.position[0] + p.orientation[0]).sum(),
+        Body::JointAngles(i) => i.clone().map(|j| j.angles_deg[2]).sum(),
+        Body::LinearKinematics(i) => i.clone().map(|l| l.acceleration[2]).sum(),
+        Body::CenterOfMass(c) => c.position[2],
+        Body::TimeCode(t) => f32::from(t.millis),
+        Body::MetaData(meta) => meta.name().map_or(0.0, |n| n.len() as f32),
+        _ => 0.0,
+    }
+}
+
+#[test]
+fn datagrams_are_handled_without_allocating() {
+    let (_, n) = counted(|| std::hint::black_box(vec![1u8; 16]));
+    assert_eq!(n, 1, "the counter works");
+
+    let a = Anthropometry::de_leva(Sex::Male, 75.0, 1.80).expect("anthropometry");
+    let config = |split_items| SuitConfig {
+        rate_hz: 100.0,
+        characters: vec![Character {
+            id: 0,
+            name: "worker".into(),
+            anthropometry: a,
+            script: scripts::lifting(&a, 2.0),
+            props: 1,
+            fingers: true,
+        }],
+        split_items,
+        meta_every: 1,
+        start_of_day_ms: 0,
+    };
+    let whole = Suit::new(config(None))
+        .expect("suit")
+        .sample(0.3)
+        .expect("sample");
+    let split = Suit::new(config(Some(16)))
+        .expect("suit")
+        .sample(0.3)
+        .expect("sample");
+    let wb = whole_body::model(&a).expect("model");
+    let sag = sagittal::model(&a, Side::Right).expect("model");
+    let map_wb = Mapping::whole_body(&wb).expect("mapping");
+    let map_sag = Mapping::sagittal(&sag, Side::Right).expect("mapping");
+    let mut buf = [0u8; 4096];
+    let mut receiver = Receiver::with_socket(
+        UdpSocket::bind("127.0.0.1:0").expect("bind"),
+        ReceiverConfig::default(),
+        map_wb,
+    );
+    let from: SocketAddr = "127.0.0.1:9763".parse().expect("addr");
+    let now = Instant::now();
+
+    let (sum, n) = counted(|| {
+        let mut sum = 0.0f32;
+        for d in &whole {
+            let m = Message::parse(d).expect("parse");
+            sum += consume(&m);
+            if let Body::PoseQuaternion(items) = &m.body {
+                let poses = SegmentPoses::<f64>::from_items(items.clone()).expect("poses");
+                sum += map_wb.posture(&poses).expect("posture").q.sum() as f32;
+                sum += map_sag.posture(&poses).expect("posture").q.sum() as f32;
+            }
+            if let Body::JointAngles(items) = &m.body {
+                sum += map_wb.joint_angles(items.clone()).expect("joints").sum() as f32;
+            }
+        }
+        let mut r = Reassembler::new(&mut buf[..]);
+        for d in &split {
+            if let Ok(Outcome::Complete(joined)) = r.push(d) {
+                sum += consume(&Message::parse(joined).expect("parse"));
+            }
+        }
+        for d in &split {
+            if receiver.handle(d, from, now) == Disposition::Updated {
+                sum += 1.0;
+            }
+        }
+        sum
+    });
+    assert!(sum.is_finite());
+    assert_eq!(n, 0, "{n} allocations while handling datagrams");
+    assert!(
+        receiver
+            .latest()
+            .is_some_and(|s| s.joint_angles.is_some() && s.com.is_some())
+    );
+}
