@@ -365,9 +365,10 @@ impl Suit {
         }
         let frames = body.frames(t)?;
         let now = &frames[1];
+        let [before, poses, after] = frames.each_ref().map(|f| pose_items(f, c));
         let len = Message::emit_items(
             &header(MessageType::PoseQuaternion),
-            &pose_items(now, c),
+            &poses.iter().map(quat_pose).collect::<Vec<_>>(),
             &mut buf,
         )?;
         match self.split_items {
@@ -384,20 +385,17 @@ impl Suit {
             &mut buf,
         )?;
         push(len, &buf, out);
-        let linear: Vec<LinearKinematics> = Segment::ALL
+        // Type 21 follows the item order of type 02 (body, props, fingers; §4.7).
+        let linear: Vec<LinearKinematics> = poses
             .iter()
-            .map(|s| {
-                let i = s.index();
-                let [v, a] = differences(
-                    &frames[0].position[i],
-                    &now.position[i],
-                    &frames[2].position[i],
-                );
+            .zip(before.iter().zip(&after))
+            .map(|(p, (b, a))| {
+                let [v, acc] = differences(&b.1, &p.1, &a.1);
                 LinearKinematics {
-                    segment: s.id(),
-                    position: f32s(&now.position[i]),
+                    segment: p.0,
+                    position: f32s(&p.1),
                     velocity: f32s(&v),
-                    acceleration: f32s(&a),
+                    acceleration: f32s(&acc),
                 }
             })
             .collect();
@@ -428,17 +426,17 @@ impl Suit {
     }
 }
 
-/// Type-02 items: body segments, then props, then left and right fingers.
-fn pose_items(f: &Frame, c: &Character) -> Vec<QuatPose> {
+/// A pose item in f64: wire ID, position, orientation.
+type PoseItem = (i32, Vector3<f64>, Matrix3<f64>);
+
+/// The pose items in type-02 order: body segments, then props, then left
+/// and right fingers.
+fn pose_items(f: &Frame, c: &Character) -> Vec<PoseItem> {
+    let fingers = if c.fingers { 20 } else { 0 };
     let body = Segment::ALL.iter().map(|s| (SegmentKind::Body(*s), *s));
     let props = (0..c.props).map(|n| (SegmentKind::Prop(n), Segment::RightHand));
-    let fingers = (0..if c.fingers { 20 } else { 0 }).flat_map(|n| {
-        [(SegmentKind::LeftFinger(n), Segment::LeftHand)]
-            .into_iter()
-            .chain([(SegmentKind::RightFinger(n), Segment::RightHand)])
-    });
-    let (left, right): (Vec<_>, Vec<_>) =
-        fingers.partition(|(k, _)| matches!(k, SegmentKind::LeftFinger(_)));
+    let left = (0..fingers).map(|n| (SegmentKind::LeftFinger(n), Segment::LeftHand));
+    let right = (0..fingers).map(|n| (SegmentKind::RightFinger(n), Segment::RightHand));
     body.chain(props)
         .chain(left)
         .chain(right)
@@ -453,13 +451,17 @@ fn pose_items(f: &Frame, c: &Character) -> Vec<QuatPose> {
                 }
             };
             let p = f.position[i] - f.rotation[i] * Vector3::z() * offset;
-            QuatPose {
-                segment: kind.id(c.props),
-                position: f32s(&p),
-                orientation: quat(&f.rotation[i]),
-            }
+            (kind.id(c.props), p, f.rotation[i])
         })
         .collect()
+}
+
+fn quat_pose(&(segment, p, r): &PoseItem) -> QuatPose {
+    QuatPose {
+        segment,
+        position: f32s(&p),
+        orientation: quat(&r),
+    }
 }
 
 /// Type-20 items for the 28 joints of §6.
