@@ -712,3 +712,79 @@ pub mod scripts {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn stream(n: usize) -> Vec<Vec<u8>> {
+        (0..n).map(|i| vec![i as u8; 30]).collect()
+    }
+
+    #[test]
+    fn faults_are_repeatable_and_counted() {
+        let faults = Faults {
+            loss: 0.2,
+            duplicate: 0.2,
+            reorder: 0.2,
+            truncate: 0.2,
+            stall: Some((1.0, 2.0)),
+            seed: 42,
+        };
+        let run = || {
+            let mut f = FaultInjector::new(faults);
+            let out: Vec<_> = (0..30)
+                .flat_map(|k| f.apply(f64::from(k) * 0.1, stream(4)))
+                .collect();
+            (out, f.stats())
+        };
+        let (a, sa) = run();
+        let (b, _) = run();
+        assert_eq!(a, b, "same seed, same faults");
+        assert!(sa.lost > 0 && sa.duplicated > 0 && sa.reordered > 0 && sa.truncated > 0);
+        // 1.0 ≤ t < 2.0: ten calls of four datagrams withheld.
+        assert_eq!(sa.stalled, 40);
+        assert!(a.iter().any(|d| d.len() < 30), "some truncated");
+    }
+
+    #[test]
+    fn no_faults_pass_everything_in_order() {
+        let mut f = FaultInjector::new(Faults::default());
+        assert_eq!(f.apply(0.0, stream(5)), stream(5));
+        assert_eq!(f.stats().passed, 5);
+    }
+
+    #[test]
+    fn configurations_are_checked() {
+        let a =
+            Anthropometry::de_leva(ergo_core::anthropometry::Sex::Female, 60.0, 1.6).expect("a");
+        let character = |id| Character {
+            id,
+            name: String::new(),
+            anthropometry: a,
+            script: scripts::lifting(&a, 2.0),
+            props: 0,
+            fingers: false,
+        };
+        let config = |rate_hz, characters| SuitConfig {
+            rate_hz,
+            characters,
+            split_items: None,
+            meta_every: 0,
+            start_of_day_ms: 0,
+        };
+        assert!(matches!(
+            Suit::new(config(30.0, vec![character(0)])),
+            Err(SuitError::Rate)
+        ));
+        assert!(matches!(
+            Suit::new(config(60.0, vec![])),
+            Err(SuitError::Config(_))
+        ));
+        let dup = vec![character(1), character(1)];
+        assert!(matches!(
+            Suit::new(config(60.0, dup)),
+            Err(SuitError::Config(_))
+        ));
+    }
+}

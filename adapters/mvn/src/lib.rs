@@ -11,7 +11,9 @@
 //!   (datagram counter with the last-part bit, §1) joined in a
 //!   caller-provided buffer.
 //! - **Body state** ([`segments`], [`mapping`]): segment poses (02) and
-//!   joint angles (20) onto ergo-core's `sagittal` and `whole_body` models.
+//!   joint angles (20) onto ergo-core's `sagittal` and `whole_body` models,
+//!   the CoM (24) in ergo's world frame with its CoP (kim2021 eq. 1), and
+//!   static SESC calibration poses ([`calibration`], eq. 3).
 //! - **Receiver** (`receiver`, feature `std`): a `std::net::UdpSocket`
 //!   receiver on port 9763 that filters by source and character, drops late
 //!   and duplicate samples and exposes the latest body state with its age.
@@ -48,6 +50,7 @@
 extern crate std;
 
 mod bytes;
+pub mod calibration;
 pub mod com;
 pub mod error;
 pub mod header;

@@ -303,3 +303,136 @@ fn emit_refuses_small_buffers() {
         Err(Error::TooLarge)
     );
 }
+
+#[test]
+fn meta_data_tags() {
+    // §4.5: tags in any order, unknown ones skipped, values may contain ':'.
+    let text = "color:FF8000\nfuture:a:b\nname:Worker 1\nxmid:0012ABCD\n";
+    let mut d = hex("4d58545031320000000780010000 03e8 00170000 0000");
+    d.extend_from_slice(&((4 + text.len()) as u16).to_be_bytes());
+    d.extend_from_slice(&(text.len() as i32).to_be_bytes());
+    d.extend_from_slice(text.as_bytes());
+    let m = Message::parse(&d).expect("parse");
+    let Body::MetaData(meta) = m.body else {
+        panic!("not 12")
+    };
+    assert_eq!(meta.name(), Some("Worker 1"));
+    assert_eq!(meta.color(), Some([0xff, 0x80, 0x00]));
+    assert_eq!(meta.xmid(), Some(0x0012_abcd));
+    assert_eq!(meta.get("future"), Some("a:b"));
+    // A length prefix that disagrees with the payload is a bad string.
+    d[27] += 1;
+    assert_eq!(
+        Message::parse(&d).err(),
+        Some(Error::BadString { offset: 0 })
+    );
+}
+
+fn scaling_datagram(payload: &[u8]) -> Vec<u8> {
+    let mut d = hex("4d58545031330000000780010000 03e8 00170000 0000");
+    d.extend_from_slice(&(payload.len() as u16).to_be_bytes());
+    d.extend_from_slice(payload);
+    d
+}
+
+fn name(s: &str) -> Vec<u8> {
+    let mut v = (s.len() as i32).to_be_bytes().to_vec();
+    v.extend_from_slice(s.as_bytes());
+    v
+}
+
+fn floats(v: [f32; 3]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_be_bytes()).collect()
+}
+
+#[test]
+fn scaling_forms() {
+    use ergo_mvn::Scaling;
+    // First packet: S = 1 segment, then P = 0 (written).
+    let mut seg = 1i32.to_be_bytes().to_vec();
+    seg.extend(name("Pelvis"));
+    seg.extend(floats([0.0, 0.0, 0.95]));
+    let mut with_p = seg.clone();
+    with_p.extend(0i32.to_be_bytes());
+    // The same without the point count (S3 reads P only when S == 0).
+    for payload in [&with_p, &seg] {
+        let d = scaling_datagram(payload);
+        let m = Message::parse(&d).expect("parse");
+        let Body::Scaling(s) = m.body else {
+            panic!("not 13")
+        };
+        assert_eq!((s.segment_count(), s.point_count()), (1, 0));
+        let first = s.segment(0).expect("segment");
+        assert_eq!((first.name, first.origin), ("Pelvis", [0.0, 0.0, 0.95]));
+    }
+    // A points packet: S = 0, P = 2, the second with a negative point ID ends the list.
+    let mut pts = 0i32.to_be_bytes().to_vec();
+    pts.extend(2i32.to_be_bytes());
+    for (segment, point, label) in [(1i16, 3i16, "pHipR"), (1, -1, "end")] {
+        pts.extend(segment.to_be_bytes());
+        pts.extend(point.to_be_bytes());
+        pts.extend(name(label));
+        pts.extend(7u32.to_be_bytes());
+        pts.extend(floats([0.1, -0.1, 0.0]));
+    }
+    pts.extend([0xde, 0xad]);
+    let d = scaling_datagram(&pts);
+    let m = Message::parse(&d).expect("parse");
+    let Body::Scaling(s) = m.body else {
+        panic!("not 13")
+    };
+    assert_eq!(s.point_count(), 1);
+    let p = s.point(0).expect("point");
+    assert_eq!((p.segment, p.point, p.name, p.flags), (1, 3, "pHipR", 7));
+    assert!(matches!(
+        Scaling::parse(&[0, 0, 0, 1]),
+        Err(Error::BadString { offset: 4 })
+    ));
+    assert!(matches!(
+        Scaling::parse(&[0xff, 0, 0, 1]),
+        Err(Error::BadCount { offset: 0 })
+    ));
+}
+
+#[test]
+fn segment_ids_with_props_and_fingers() {
+    use ergo_mvn::segments::{Segment, SegmentKind};
+    // §5 and D9: props 24…23+P, left fingers 24+P…43+P, right 44+P…63+P.
+    assert_eq!(
+        SegmentKind::classify(1, 0),
+        Some(SegmentKind::Body(Segment::Pelvis))
+    );
+    assert_eq!(
+        SegmentKind::classify(23, 4),
+        Some(SegmentKind::Body(Segment::LeftToe))
+    );
+    assert_eq!(
+        SegmentKind::classify(24, 0),
+        Some(SegmentKind::LeftFinger(0))
+    );
+    assert_eq!(
+        SegmentKind::classify(43, 0),
+        Some(SegmentKind::LeftFinger(19))
+    );
+    assert_eq!(
+        SegmentKind::classify(44, 0),
+        Some(SegmentKind::RightFinger(0))
+    );
+    assert_eq!(SegmentKind::classify(24, 1), Some(SegmentKind::Prop(0)));
+    assert_eq!(
+        SegmentKind::classify(25, 1),
+        Some(SegmentKind::LeftFinger(0))
+    );
+    assert_eq!(
+        SegmentKind::classify(64, 1),
+        Some(SegmentKind::RightFinger(19))
+    );
+    assert_eq!(SegmentKind::classify(65, 1), None);
+    assert_eq!(SegmentKind::classify(0, 0), None);
+    for props in 0..=4 {
+        for id in 1..=63 + i32::from(props) {
+            let k = SegmentKind::classify(id, props).expect("in range");
+            assert_eq!(k.id(props), id);
+        }
+    }
+}
