@@ -48,7 +48,7 @@
 //! abduction positive; lumbar bending and rotation positive to the left).
 //! That the stream uses the same signs on both sides (the ISB mirroring)
 //! is an assumption: the fact sheet gives the sequence and the axes, not the
-//! signs (§4.6, [impl]); the segment-pose path does not depend on it and is
+//! signs (§4.6, labelled "impl"); the segment-pose path does not depend on it and is
 //! the one to trust when they disagree. Joints are found by their position
 //! in the datagram (§6) and their IDs are checked against the table.
 
