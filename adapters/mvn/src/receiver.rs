@@ -7,7 +7,7 @@
 //! 1. A datagram from another source address than the configured one, or
 //!    for another character ID (header byte 16, fact sheet §1), is counted
 //!    and ignored.
-//! 2. Split samples are reassembled ([`crate::reassembly`]); the result is
+//! 2. Split samples of the followed character are reassembled ([`crate::reassembly`]); the result is
 //!    parsed completely ([`crate::Message::parse`]). Malformed datagrams are
 //!    counted and ignored: they never touch the state.
 //! 3. A type-02 sample whose counter is not newer than the last accepted one
@@ -35,7 +35,7 @@ use ergo_core::Real;
 use ergo_core::kinematics::Posture;
 use nalgebra::SVector;
 
-use crate::header::DEFAULT_PORT;
+use crate::header::{DEFAULT_PORT, Datagram};
 use crate::mapping::{ComState, Mapping, SegmentPoses};
 use crate::message::{Body, Message};
 use crate::reassembly::{Outcome, Reassembler};
@@ -227,6 +227,19 @@ impl<T: Real, const N: usize> Receiver<T, N> {
             self.stats.wrong_source += 1;
             return Disposition::Dropped;
         }
+        // Other characters are set aside before reassembly, so their split
+        // samples never interleave with this character's.
+        match Datagram::new_checked(datagram) {
+            Ok(d) if d.character_id() != self.config.character => {
+                self.stats.other_character += 1;
+                return Disposition::Dropped;
+            }
+            Ok(_) => {}
+            Err(_) => {
+                self.stats.malformed += 1;
+                return Disposition::Dropped;
+            }
+        }
         let whole = match self.reassembler.push(datagram) {
             Ok(Outcome::Complete(bytes)) => bytes,
             Ok(Outcome::Pending) => return Disposition::Pending,
@@ -240,10 +253,6 @@ impl<T: Real, const N: usize> Receiver<T, N> {
             return Disposition::Dropped;
         };
         let h = msg.header;
-        if h.character_id != self.config.character {
-            self.stats.other_character += 1;
-            return Disposition::Dropped;
-        }
         let mapping = &self.mapping;
         let update = match msg.body {
             Body::PoseQuaternion(items) => {

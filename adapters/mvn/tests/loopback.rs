@@ -107,18 +107,23 @@ fn states_follow_the_script_and_other_characters_are_ignored() {
 }
 
 #[test]
-fn split_samples_are_reassembled() {
-    let mut suit = suit(&[0], Some(20));
+fn split_samples_are_reassembled_per_character() {
+    // Two characters split their samples; the parts of character 1 arrive
+    // between those of character 0 and must not disturb its reassembly.
+    let mut suit = suit(&[0, 1], Some(20));
     let mut rx = receiver(ReceiverConfig::default());
     let tx = sender();
     for k in 0..5 {
         let t = f64::from(k) * suit.period();
-        let out = suit.sample(t).expect("sample");
+        let mut out = suit.sample(t).expect("sample");
+        // Interleave the characters' parts: all parts 0, then all parts 1, …
+        out.sort_by_key(|d| d[10] & 0x7f);
         let pending = deliver(&tx, &mut rx, &out)
             .iter()
             .filter(|d| **d == Disposition::Pending)
             .count();
-        // 63 items in parts of 20: four parts, three of them pending.
+        // Character 0 (gloves): 63 items in parts of 20, four parts, three
+        // of them pending; character 1's parts are dropped unassembled.
         assert_eq!(pending, 3);
         let truth = suit.posture(0, t).expect("script");
         assert!((rx.latest().expect("state").posture.q - truth.q).amax() < 1e-5);

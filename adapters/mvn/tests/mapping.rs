@@ -82,6 +82,7 @@ fn anthropometry32() -> Anthropometry<f32> {
 
 #[test]
 fn whole_body_angles_and_com_from_segment_poses() {
+    let mut worst = 0.0f64;
     for k in 0..20 {
         let mut suit = suit(Box::new(move |_| random_posture(k)));
         let d = decode(&suit.sample(0.5).expect("sample"));
@@ -92,6 +93,7 @@ fn whole_body_angles_and_com_from_segment_poses() {
         for i in 0..whole_body::JOINTS {
             let err = (f64::from(p.q[i]) - truth.q[i]).abs();
             assert!(err <= 1e-5, "posture {k}, joint {i}: error {err:e} rad");
+            worst = worst.max(err);
         }
         let base = p.position.cast::<f64>() - truth.position;
         assert!(base.norm() < 1e-6, "base position {base:?}");
@@ -108,6 +110,7 @@ fn whole_body_angles_and_com_from_segment_poses() {
             .expect("joints");
         assert!((q20 - p.q).amax() < 2e-5, "posture {k}: type 20 vs 02");
     }
+    eprintln!("largest joint-angle error over 20 postures: {worst:e} rad");
 }
 
 #[test]
