@@ -176,9 +176,11 @@ impl<T: Real> SegmentPoses<T> {
                 return Err(MapError::NotUnit(seg));
             }
             let i = seg.index();
-            s.position[i] = vec3(&item.position);
-            s.orientation[i] = UnitQuaternion::new_normalize(q);
-            s.present |= 1 << i;
+            if let (Some(p), Some(o)) = (s.position.get_mut(i), s.orientation.get_mut(i)) {
+                *p = vec3(&item.position);
+                *o = UnitQuaternion::new_normalize(q);
+                s.present |= 1 << i;
+            }
         }
         Ok(s)
     }
@@ -186,10 +188,14 @@ impl<T: Real> SegmentPoses<T> {
     /// The pose of `segment`, if the sample had it.
     pub fn get(&self, segment: Segment) -> Result<(&Vector3<T>, &UnitQuaternion<T>), MapError> {
         let i = segment.index();
+        let missing = MapError::MissingSegment(segment);
         if self.present & (1 << i) == 0 {
-            return Err(MapError::MissingSegment(segment));
+            return Err(missing);
         }
-        Ok((&self.position[i], &self.orientation[i]))
+        Ok((
+            self.position.get(i).ok_or(missing)?,
+            self.orientation.get(i).ok_or(missing)?,
+        ))
     }
 }
 
@@ -384,18 +390,17 @@ impl<T: Real, const N: usize> Mapping<T, N> {
         }
         let mut covered = [false; N];
         for g in groups {
-            let joints = covered
-                .get_mut(g.first..g.first + g.count)
-                .ok_or(MapError::BadGroups)?;
+            let end = g.first.checked_add(g.count).ok_or(MapError::BadGroups)?;
+            let joints = covered.get_mut(g.first..end).ok_or(MapError::BadGroups)?;
             if !(1..=3).contains(&g.count) || joints.iter().any(|&c| c) {
                 return Err(MapError::BadGroups);
             }
             joints.fill(true);
-            let ix = &axes[g.first..g.first + g.count];
+            let ix = axes.get(g.first..end).unwrap_or(&[]);
             if ix
                 .iter()
                 .enumerate()
-                .any(|(a, x)| ix[..a].iter().any(|y| y.index == x.index))
+                .any(|(a, x)| ix.iter().take(a).any(|y| y.index == x.index))
             {
                 return Err(MapError::BadGroups);
             }
@@ -424,10 +429,11 @@ impl<T: Real, const N: usize> Mapping<T, N> {
             let parent = poses.get(g.parent)?.1.to_rotation_matrix();
             let child = poses.get(g.child)?.1.to_rotation_matrix();
             let rel = parent.matrix().transpose() * child.matrix();
-            let axes = &self.axes[g.first..g.first + g.count];
+            // `new` checked the ranges; `get` keeps this path free of panics.
+            let axes = self.axes.get(g.first..g.first + g.count).unwrap_or(&[]);
             let angles = decompose(&rel, complete(axes.iter().map(|a| a.index)));
-            for (k, a) in axes.iter().enumerate() {
-                q[g.first + k] = angles[k] * a.sign;
+            for ((a, angle), slot) in axes.iter().zip(angles).zip(q.iter_mut().skip(g.first)) {
+                *slot = angle * a.sign;
             }
         }
         Ok(Posture {
@@ -452,8 +458,10 @@ impl<T: Real, const N: usize> Mapping<T, N> {
                 .copied()
                 .flatten()
                 .ok_or(MapError::MissingJoint(index))?;
-            let (_, parent, child) = JOINT_TABLE[index];
-            if (j.parent, j.child) != (parent, child) {
+            let (_, parent, child) = JOINT_TABLE
+                .get(index)
+                .ok_or(MapError::MissingJoint(index))?;
+            if (j.parent, j.child) != (*parent, *child) {
                 return Err(MapError::UnexpectedJoint(index));
             }
             let [x, y, z] = j.angles_deg.map(|d| real::<T>(f64::from(d).to_radians()));
@@ -466,8 +474,8 @@ impl<T: Real, const N: usize> Mapping<T, N> {
                 let b = angles(via)?;
                 a = core::array::from_fn(|k| a[k] + b[k]);
             }
-            for k in 0..g.count {
-                q[g.first + k] = a[k];
+            for (slot, angle) in q.iter_mut().skip(g.first).zip(a).take(g.count) {
+                *slot = angle;
             }
         }
         Ok(q)

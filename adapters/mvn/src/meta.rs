@@ -37,7 +37,23 @@ impl<'a> MetaData<'a> {
     /// The `(tag, value)` pairs, split at the first `:` of each line; lines
     /// without a `:` are skipped.
     pub fn tags(&self) -> impl Iterator<Item = (&'a str, &'a str)> + use<'a> {
-        self.text.lines().filter_map(|l| l.split_once(':'))
+        // Splitting by byte position keeps this path free of panics (`str`'s
+        // pattern searchers keep a bounds check); `\n` and `:` are ASCII, so
+        // every cut is on a character boundary.
+        let text = self.text;
+        let mut rest = text;
+        core::iter::from_fn(move || {
+            while !rest.is_empty() {
+                let end = rest.bytes().position(|b| b == b'\n').unwrap_or(rest.len());
+                let line = rest.get(..end).unwrap_or("");
+                rest = rest.get(end + 1..).unwrap_or("");
+                let line = line.strip_suffix('\r').unwrap_or(line);
+                if let Some(colon) = line.bytes().position(|b| b == b':') {
+                    return Some((line.get(..colon)?, line.get(colon + 1..)?));
+                }
+            }
+            None
+        })
     }
 
     /// The value of the first line tagged `tag`.

@@ -269,11 +269,16 @@ impl<B: AsRef<[u8]> + AsMut<[u8]>> Reassembler<B> {
             .filter(|&k| flight.received & (1 << k) != 0)
             .map(|k| usize::from(flight.lens.get(k).copied().unwrap_or(0)))
             .sum();
-        let at = HEADER_LEN + before;
-        let end = HEADER_LEN + flight.used;
-        let buf = self.buf.as_mut();
-        buf.copy_within(at..end, at + payload.len());
-        if let Some(dst) = buf.get_mut(at..at + payload.len()) {
+        // Shift the payloads of later parts right and put this one in the gap.
+        let too_small = ReassemblyError::BufferTooSmall { needed, available };
+        let region = self
+            .buf
+            .as_mut()
+            .get_mut(HEADER_LEN + before..needed)
+            .ok_or(too_small)?;
+        let later = region.len().checked_sub(payload.len()).ok_or(too_small)?;
+        region.copy_within(..later, payload.len());
+        if let Some(dst) = region.get_mut(..payload.len()) {
             dst.copy_from_slice(payload);
         }
         if part == 0 {

@@ -1,0 +1,68 @@
+//! Panic-freedom of ergo-mvn's datagram path, proven at link time.
+//!
+//! The panic handler calls a function that exists nowhere, so
+//! `cargo build --release` (fat LTO) links only if the optimiser removed
+//! every panic from the code reachable here: `Message::parse` of any bytes
+//! with every item decoded, and the `Reassembler`. The input comes through
+//! `black_box`, so nothing is known about it at compile time.
+
+#![no_std]
+#![no_main]
+
+use core::hint::black_box;
+
+use cortex_m as _;
+use cortex_m_rt::entry;
+use ergo_mvn::reassembly::{Outcome, Reassembler};
+use ergo_mvn::{Body, Message};
+
+/// Decodes every value of a datagram into a sum.
+fn decode(d: &[u8]) -> f32 {
+    let Ok(m) = Message::parse(d) else {
+        return 0.0;
+    };
+    match m.body {
+        Body::PoseEuler(i) => i.map(|p| p.position_cm[0] + p.rotation_deg[2]).sum(),
+        Body::PoseQuaternion(i) => i.map(|p| p.position[0] + p.orientation[3]).sum(),
+        Body::PointPositions(i) => i.map(|p| p.position_cm[1]).sum(),
+        Body::MetaData(meta) => meta.name().map_or(0.0, |n| n.len() as f32),
+        Body::Scaling(s) => {
+            s.segments().map(|x| x.origin[2]).sum::<f32>()
+                + s.points().map(|p| p.position[0]).sum::<f32>()
+        }
+        Body::JointAngles(i) => i.map(|j| j.angles_deg[0]).sum(),
+        Body::LinearKinematics(i) => i.map(|l| l.acceleration[2]).sum(),
+        Body::AngularKinematics(i) => i.map(|a| a.angular_velocity[1]).sum(),
+        Body::TrackerKinematics(i) => i.map(|t| t.magnetic_field[0]).sum(),
+        Body::CenterOfMass(c) => c.position[2],
+        Body::TimeCode(t) => f32::from(t.millis),
+        Body::Unknown(raw) => raw.len() as f32,
+    }
+}
+
+#[entry]
+fn main() -> ! {
+    let mut input = [0u8; 3000];
+    let mut joined = [0u8; 3000];
+    let mut sum = 0.0f32;
+    let mut reassembler = Reassembler::new(&mut joined[..]);
+    loop {
+        let len = black_box(input.len());
+        let d = black_box(&mut input[..]).get(..len).unwrap_or(&[]);
+        sum += decode(d);
+        if let Ok(Outcome::Complete(whole)) = reassembler.push(d) {
+            sum += decode(whole);
+        }
+        black_box(sum);
+    }
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
+    unsafe extern "C" {
+        /// Defined nowhere: referencing it fails the link.
+        fn ergo_mvn_panic_is_reachable() -> !;
+    }
+    // SAFETY: never executed; the build fails if this is reachable.
+    unsafe { ergo_mvn_panic_is_reachable() }
+}
