@@ -7,6 +7,7 @@
 use libfuzzer_sys::fuzz_target;
 
 #[path = "../../adapters/mvn/tests/fuzz_checks/mod.rs"]
+#[allow(dead_code)] // each target uses one of the two checks
 mod fuzz_checks;
 
 fuzz_target!(|data: &[u8]| fuzz_checks::parse(data));

@@ -45,7 +45,7 @@ use ergo_mvn::mapping::{WHOLE_BODY, decompose};
 use ergo_mvn::reassembly::split;
 use ergo_mvn::segments::{FINGER_SEGMENTS, JOINT_TABLE, Segment, SegmentKind};
 use ergo_mvn::{
-    CenterOfMass, ComMotion, DatagramCounter, Header, JointAngle, LinearKinematics, Message,
+    Body, CenterOfMass, ComMotion, DatagramCounter, Header, JointAngle, LinearKinematics, Message,
     MessageType, MetaData, QuatPose, TimeCode,
 };
 use nalgebra::{Matrix3, Rotation3, SVector, UnitQuaternion, Vector3};
@@ -136,7 +136,7 @@ pub struct SuitConfig {
     pub start_of_day_ms: u64,
 }
 
-struct Body {
+struct Worker {
     character: Character,
     model: BodyModel<f64, N>,
 }
@@ -144,7 +144,7 @@ struct Body {
 /// The simulated suit: builds the datagrams of each sample.
 #[derive(Debug)]
 pub struct Suit {
-    bodies: Vec<Body>,
+    workers: Vec<Worker>,
     rate_hz: f64,
     split_items: Option<u8>,
     meta_every: u32,
@@ -152,7 +152,7 @@ pub struct Suit {
     sample: u32,
 }
 
-impl std::fmt::Debug for Body {
+impl std::fmt::Debug for Worker {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         self.character.fmt(f)
     }
@@ -224,7 +224,7 @@ fn f32s(v: &Vector3<f64>) -> [f32; 3] {
     [v.x as f32, v.y as f32, v.z as f32]
 }
 
-impl Body {
+impl Worker {
     fn frame(&self, posture: &Posture<f64, N>) -> Result<Frame, SuitError> {
         let kin = Kinematics::compute(&self.model, posture)?;
         let a = &self.character.anthropometry;
@@ -275,19 +275,22 @@ impl Suit {
         if config.characters.is_empty() {
             return Err(SuitError::Config("no character"));
         }
-        let mut bodies = Vec::new();
+        let mut workers = Vec::new();
         for character in config.characters {
             if character.props > 4 {
                 return Err(SuitError::Config("more than 4 props"));
             }
-            if bodies.iter().any(|b: &Body| b.character.id == character.id) {
+            if workers
+                .iter()
+                .any(|b: &Worker| b.character.id == character.id)
+            {
                 return Err(SuitError::Config("duplicate character ID"));
             }
             let model = whole_body::model(&character.anthropometry)?;
-            bodies.push(Body { character, model });
+            workers.push(Worker { character, model });
         }
         Ok(Self {
-            bodies,
+            workers,
             rate_hz: config.rate_hz,
             split_items: config.split_items,
             meta_every: config.meta_every,
@@ -308,31 +311,36 @@ impl Suit {
 
     /// The model of character `id`, as the suit moves it.
     pub fn model(&self, id: u8) -> Option<&BodyModel<f64, N>> {
-        self.body(id).map(|b| &b.model)
+        self.worker(id).map(|b| &b.model)
     }
 
-    fn body(&self, id: u8) -> Option<&Body> {
-        self.bodies.iter().find(|b| b.character.id == id)
+    fn worker(&self, id: u8) -> Option<&Worker> {
+        self.workers.iter().find(|b| b.character.id == id)
     }
 
     /// The posture of character `id` at time `t`.
     pub fn posture(&self, id: u8, t: f64) -> Option<Posture<f64, N>> {
-        self.body(id).map(|b| (b.character.script)(t))
+        self.worker(id).map(|b| (b.character.script)(t))
     }
 
     /// Every datagram of the next sample at time `t` (s), all characters,
     /// in the order 12 (when due), 02, 20, 21, 24, 25; advances the sample counter.
     pub fn sample(&mut self, t: f64) -> Result<Vec<Vec<u8>>, SuitError> {
         let mut out = Vec::new();
-        for body in &self.bodies {
-            self.emit_character(body, t, &mut out)?;
+        for worker in &self.workers {
+            self.emit_character(worker, t, &mut out)?;
         }
         self.sample = self.sample.wrapping_add(1);
         Ok(out)
     }
 
-    fn emit_character(&self, body: &Body, t: f64, out: &mut Vec<Vec<u8>>) -> Result<(), SuitError> {
-        let c = &body.character;
+    fn emit_character(
+        &self,
+        worker: &Worker,
+        t: f64,
+        out: &mut Vec<Vec<u8>>,
+    ) -> Result<(), SuitError> {
+        let c = &worker.character;
         let fingers = if c.fingers { FINGER_SEGMENTS as u8 } else { 0 };
         let header = |t_: MessageType| Header {
             message_type: t_,
@@ -358,12 +366,12 @@ impl Suit {
             let meta = MetaData::new(&text).ok_or(SuitError::Config("meta text"))?;
             let len = Message::emit_single(
                 &header(MessageType::MetaData),
-                &ergo_mvn::Body::MetaData(meta),
+                &Body::MetaData(meta),
                 &mut buf,
             )?;
             push(len, &buf, out);
         }
-        let frames = body.frames(t)?;
+        let frames = worker.frames(t)?;
         let now = &frames[1];
         let [before, poses, after] = frames.each_ref().map(|f| pose_items(f, c));
         let len = Message::emit_items(
@@ -411,14 +419,14 @@ impl Suit {
         };
         let len = Message::emit_single(
             &header(MessageType::CenterOfMass),
-            &ergo_mvn::Body::CenterOfMass(com),
+            &Body::CenterOfMass(com),
             &mut buf,
         )?;
         push(len, &buf, out);
         let tc = TimeCode::from_millis(self.start_of_day_ms + (t.max(0.0) * 1000.0) as u64);
         let len = Message::emit_single(
             &header(MessageType::TimeCode),
-            &ergo_mvn::Body::TimeCode(tc),
+            &Body::TimeCode(tc),
             &mut buf,
         )?;
         push(len, &buf, out);

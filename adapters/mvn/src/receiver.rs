@@ -35,6 +35,7 @@ use ergo_core::Real;
 use ergo_core::kinematics::Posture;
 use nalgebra::SVector;
 
+use crate::header::Header;
 use crate::header::{DEFAULT_PORT, Datagram};
 use crate::mapping::{ComState, Mapping, SegmentPoses};
 use crate::message::{Body, Message};
@@ -253,49 +254,38 @@ impl<T: Real, const N: usize> Receiver<T, N> {
             return Disposition::Dropped;
         };
         let h = msg.header;
-        let mapping = &self.mapping;
-        let update = match msg.body {
+        let decoded = match msg.body {
             Body::PoseQuaternion(items) => {
-                let parts = (&mut self.latest, &mut self.early, &mut self.stats);
-                return Self::pose(parts, mapping, &self.config, items, h, now);
-            }
-            Body::JointAngles(items) => match mapping.joint_angles(items) {
-                Ok(q) => Extra::Joints(q),
-                Err(_) => {
-                    self.stats.unmappable += 1;
+                if late(self.latest.as_ref(), &self.config, h.sample_counter, now) {
+                    self.stats.late_or_duplicate += 1;
                     return Disposition::Dropped;
                 }
-            },
-            Body::CenterOfMass(c) => Extra::Com(mapping.com(&c)),
+                SegmentPoses::from_items(items)
+                    .and_then(|p| self.mapping.posture(&p))
+                    .map(Decoded::Pose)
+            }
+            Body::JointAngles(items) => self
+                .mapping
+                .joint_angles(items)
+                .map(|q| Decoded::Extra(Extra::Joints(q))),
+            Body::CenterOfMass(c) => Ok(Decoded::Extra(Extra::Com(self.mapping.com(&c)))),
             _ => return Disposition::Unused,
         };
-        self.attach(h.sample_counter, update)
+        match decoded {
+            Ok(Decoded::Pose(posture)) => self.publish(posture, &h, now),
+            Ok(Decoded::Extra(extra)) => self.attach(h.sample_counter, extra),
+            Err(_) => {
+                self.stats.unmappable += 1;
+                Disposition::Dropped
+            }
+        }
     }
 
-    fn pose(
-        (latest, early, stats): Parts<'_, T, N>,
-        mapping: &Mapping<T, N>,
-        config: &ReceiverConfig,
-        items: crate::Items<'_, crate::QuatPose>,
-        h: crate::Header,
-        now: Instant,
-    ) -> Disposition {
-        if let Some(last) = latest.as_ref()
-            && !newer(h.sample_counter, last.sample)
-            && last.age(now) < config.resync_after
-        {
-            stats.late_or_duplicate += 1;
-            return Disposition::Dropped;
-        }
-        let posture = match SegmentPoses::from_items(items).and_then(|p| mapping.posture(&p)) {
-            Ok(p) => p,
-            Err(_) => {
-                stats.unmappable += 1;
-                return Disposition::Dropped;
-            }
-        };
-        let mine = early.take().filter(|e| e.sample == h.sample_counter);
-        *latest = Some(BodyState {
+    /// Makes `posture` the latest state, with the joint angles and CoM of
+    /// its sample if they came first.
+    fn publish(&mut self, posture: Posture<T, N>, h: &Header, now: Instant) -> Disposition {
+        let mine = self.early.take().filter(|e| e.sample == h.sample_counter);
+        self.latest = Some(BodyState {
             posture,
             joint_angles: mine.and_then(|e| e.joint_angles),
             com: mine.and_then(|e| e.com),
@@ -303,7 +293,7 @@ impl<T: Real, const N: usize> Receiver<T, N> {
             time_code: h.time_code,
             received: now,
         });
-        stats.updates += 1;
+        self.stats.updates += 1;
         Disposition::Updated
     }
 
@@ -348,12 +338,23 @@ impl<T: Real, const N: usize> Receiver<T, N> {
     }
 }
 
-/// The mutable parts of the receiver a type-02 sample updates.
-type Parts<'a, T, const N: usize> = (
-    &'a mut Option<BodyState<T, N>>,
-    &'a mut Option<Early<T, N>>,
-    &'a mut ReceiverStats,
-);
+/// Whether a type-02 sample with counter `sample` is late or a duplicate:
+/// not newer than the latest state, which is younger than `resync_after`.
+fn late<T: Real, const N: usize>(
+    latest: Option<&BodyState<T, N>>,
+    config: &ReceiverConfig,
+    sample: u32,
+    now: Instant,
+) -> bool {
+    latest.is_some_and(|last| !newer(sample, last.sample) && last.age(now) < config.resync_after)
+}
+
+/// What a datagram contributes to the state.
+#[derive(Clone, Copy, Debug)]
+enum Decoded<T: Real, const N: usize> {
+    Pose(Posture<T, N>),
+    Extra(Extra<T, N>),
+}
 
 /// Joint angles or CoM for a sample.
 #[derive(Clone, Copy, Debug)]
