@@ -234,3 +234,25 @@ fn other_sources_are_ignored() {
     assert_eq!(rx.stats().wrong_source, out.len() as u64);
     assert!(rx.latest().is_none());
 }
+
+#[test]
+fn the_real_time_streamer_feeds_the_receiver() {
+    use ergo_hal_sim::suit::Streamer;
+    let mut rx = receiver(ReceiverConfig::default());
+    let streamer = Streamer::start(
+        suit(&[0], None),
+        Faults::default(),
+        rx.local_addr().expect("addr"),
+    )
+    .expect("streamer");
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let mut samples = Vec::new();
+    while samples.len() < 10 && Instant::now() < deadline {
+        if rx.poll(Duration::from_millis(200)).expect("poll") == Some(Disposition::Updated) {
+            samples.push(rx.latest().expect("state").sample);
+        }
+    }
+    streamer.stop().expect("streamer ended cleanly");
+    assert_eq!(samples.len(), 10, "only {samples:?} within 20 s");
+    assert!(samples.windows(2).all(|w| w[1] > w[0]), "{samples:?}");
+}
