@@ -178,3 +178,59 @@ fn lifting_script_keeps_the_feet_on_the_ground() {
         }
     }
 }
+
+#[test]
+fn cop_from_the_streamed_com() {
+    use ergo_core::environment::Environment;
+    use ergo_mvn::{CenterOfMass, ComMotion};
+    let env = Environment::<f64>::default();
+    let model = whole_body::model(&Anthropometry::de_leva(Sex::Male, MASS, STATURE).expect("a"))
+        .expect("model");
+    let mapping = Mapping::whole_body(&model).expect("mapping");
+    let c = CenterOfMass {
+        position: [0.05, -0.01, 1.0],
+        motion: Some(ComMotion {
+            velocity: [0.0; 3],
+            acceleration: [0.981, 0.0, 0.0],
+        }),
+    };
+    // kim2021 eq. 1: x = 0.05 − 1.0 / 9.81 · 0.981 = −0.05.
+    let cop = mapping
+        .com(&c)
+        .cop(&env)
+        .expect("acceleration present")
+        .expect("cop");
+    assert!(
+        (cop.x - (-0.05)).abs() < 1e-6 && (cop.y - (-0.01)).abs() < 1e-6,
+        "{cop:?}"
+    );
+    let legacy = CenterOfMass { motion: None, ..c };
+    assert!(mapping.com(&legacy).cop(&env).is_none());
+    // The alignment moves MVN's frame into ergo's world.
+    let mut shifted = mapping;
+    shifted.alignment.translation = Vector3::new(1.0, 2.0, 0.0);
+    let cop = shifted.com(&c).cop(&env).expect("acc").expect("cop");
+    assert!(
+        (cop.x - 0.95).abs() < 1e-6 && (cop.y - 1.99).abs() < 1e-6,
+        "{cop:?}"
+    );
+}
+
+#[test]
+fn alignment_moves_the_base_and_leaves_the_joint_angles() {
+    let mut suit = suit(Box::new(|_| random_posture(3)));
+    let d = decode(&suit.sample(0.0).expect("sample"));
+    let model = whole_body::model(&anthropometry32()).expect("model");
+    let mut mapping = Mapping::whole_body(&model).expect("mapping");
+    let plain = mapping.posture(&d.poses).expect("posture");
+    mapping.alignment.rotation = UnitQuaternion::from_euler_angles(0.0, 0.0, 1.2);
+    mapping.alignment.translation = Vector3::new(-1.0, 0.5, 0.0);
+    let moved = mapping.posture(&d.poses).expect("posture");
+    assert!((moved.q - plain.q).amax() < 1e-6);
+    let want = mapping.alignment.rotation * plain.position + mapping.alignment.translation;
+    assert!((moved.position - want).norm() < 1e-5);
+    let angle = moved
+        .orientation
+        .angle_to(&(mapping.alignment.rotation * plain.orientation));
+    assert!(angle < 1e-5);
+}
