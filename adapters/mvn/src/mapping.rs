@@ -432,7 +432,8 @@ impl<T: Real, const N: usize> Mapping<T, N> {
             // `new` checked the ranges; `get` keeps this path free of panics.
             let axes = self.axes.get(g.first..g.first + g.count).unwrap_or(&[]);
             let angles = decompose(&rel, complete(axes.iter().map(|a| a.index)));
-            for ((a, angle), slot) in axes.iter().zip(angles).zip(q.iter_mut().skip(g.first)) {
+            let out = q.as_mut_slice().get_mut(g.first..).unwrap_or(&mut []);
+            for ((a, angle), slot) in axes.iter().zip(angles).zip(out) {
                 *slot = angle * a.sign;
             }
         }
@@ -474,7 +475,8 @@ impl<T: Real, const N: usize> Mapping<T, N> {
                 let b = angles(via)?;
                 a = core::array::from_fn(|k| a[k] + b[k]);
             }
-            for (slot, angle) in q.iter_mut().skip(g.first).zip(a).take(g.count) {
+            let out = q.as_mut_slice().get_mut(g.first..).unwrap_or(&mut []);
+            for (slot, angle) in out.iter_mut().zip(a).take(g.count) {
                 *slot = angle;
             }
         }
