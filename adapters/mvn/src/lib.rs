@@ -25,7 +25,8 @@
 //!   that does not fit, a non-finite float or a bad string gives an [`Error`]
 //!   variant naming the fault. After it succeeds no accessor can fail.
 //! - Emitters return [`Error::BufferTooSmall`] instead of panicking.
-//! - Parsing every type, decoding every item and reassembling are free of
+//! - Parsing every type, decoding every item, re-emitting the message and
+//!   reassembling are free of
 //!   reachable panics: `adapters/mvn/panic-check` links a Cortex-M4F program
 //!   whose panic handler is an undefined symbol (`cargo build --release` in
 //!   that folder fails if a panic survives fat LTO).

@@ -6,7 +6,7 @@
 //! cannot fail. [`Message::emit`] writes the same representation back, so
 //! the simulated suit and the tests use the receiver's own layout code.
 
-use crate::bytes::check_finite;
+use crate::bytes::{check_finite, put};
 use crate::com::CenterOfMass;
 use crate::error::Error;
 use crate::header::{Datagram, HEADER_LEN, Header, MessageType};
@@ -150,7 +150,7 @@ impl<'a> Message<'a> {
             Body::Scaling(s) => s.write(out),
             Body::CenterOfMass(c) => c.write(out),
             Body::TimeCode(tc) => tc.write(out),
-            Body::Unknown(raw) => out.copy_from_slice(raw),
+            Body::Unknown(raw) => put(out, 0, raw),
             _ => {}
         }
         Ok(HEADER_LEN + len)
@@ -164,7 +164,7 @@ impl<'a> Message<'a> {
         let count = u8::try_from(items.len()).map_err(|_| Error::TooLarge)?;
         let raw = items.as_bytes();
         let out = frame(header, I::TYPE, count, raw.len(), buf)?;
-        out.copy_from_slice(raw);
+        put(out, 0, raw);
         Ok(HEADER_LEN + raw.len())
     }
 

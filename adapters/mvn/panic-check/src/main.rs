@@ -3,7 +3,8 @@
 //! The panic handler calls a function that exists nowhere, so
 //! `cargo build --release` (fat LTO) links only if the optimiser removed
 //! every panic from the code reachable here: `Message::parse` of any bytes
-//! with every item decoded, and the `Reassembler`. The input comes through
+//! with every item decoded, `Message::emit` of the result, and the
+//! `Reassembler`. The input comes through
 //! `black_box`, so nothing is known about it at compile time.
 
 #![no_std]
@@ -21,23 +22,27 @@ fn decode(d: &[u8]) -> f32 {
     let Ok(m) = Message::parse(d) else {
         return 0.0;
     };
-    match m.body {
-        Body::PoseEuler(i) => i.map(|p| p.position_cm[0] + p.rotation_deg[2]).sum(),
-        Body::PoseQuaternion(i) => i.map(|p| p.position[0] + p.orientation[3]).sum(),
-        Body::PointPositions(i) => i.map(|p| p.position_cm[1]).sum(),
-        Body::MetaData(meta) => meta.name().map_or(0.0, |n| n.len() as f32),
-        Body::Scaling(s) => {
-            s.segments().map(|x| x.origin[2]).sum::<f32>()
-                + s.points().map(|p| p.position[0]).sum::<f32>()
+    // Emit it back (the emitters are on the checked path too).
+    let mut out = [0u8; 3100];
+    let emitted = m.emit(&mut out).map_or(0.0, |n| n as f32);
+    emitted
+        + match m.body {
+            Body::PoseEuler(i) => i.map(|p| p.position_cm[0] + p.rotation_deg[2]).sum(),
+            Body::PoseQuaternion(i) => i.map(|p| p.position[0] + p.orientation[3]).sum(),
+            Body::PointPositions(i) => i.map(|p| p.position_cm[1]).sum(),
+            Body::MetaData(meta) => meta.name().map_or(0.0, |n| n.len() as f32),
+            Body::Scaling(s) => {
+                s.segments().map(|x| x.origin[2]).sum::<f32>()
+                    + s.points().map(|p| p.position[0]).sum::<f32>()
+            }
+            Body::JointAngles(i) => i.map(|j| j.angles_deg[0]).sum(),
+            Body::LinearKinematics(i) => i.map(|l| l.acceleration[2]).sum(),
+            Body::AngularKinematics(i) => i.map(|a| a.angular_velocity[1]).sum(),
+            Body::TrackerKinematics(i) => i.map(|t| t.magnetic_field[0]).sum(),
+            Body::CenterOfMass(c) => c.position[2],
+            Body::TimeCode(t) => f32::from(t.millis),
+            Body::Unknown(raw) => raw.len() as f32,
         }
-        Body::JointAngles(i) => i.map(|j| j.angles_deg[0]).sum(),
-        Body::LinearKinematics(i) => i.map(|l| l.acceleration[2]).sum(),
-        Body::AngularKinematics(i) => i.map(|a| a.angular_velocity[1]).sum(),
-        Body::TrackerKinematics(i) => i.map(|t| t.magnetic_field[0]).sum(),
-        Body::CenterOfMass(c) => c.position[2],
-        Body::TimeCode(t) => f32::from(t.millis),
-        Body::Unknown(raw) => raw.len() as f32,
-    }
 }
 
 #[entry]
