@@ -234,3 +234,32 @@ fn alignment_moves_the_base_and_leaves_the_joint_angles() {
         .angle_to(&(mapping.alignment.rotation * plain.orientation));
     assert!(angle < 1e-5);
 }
+
+mod property {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Any posture away from gimbal lock (second angle of each 3-DoF
+        /// group within ±1.4 rad): the angles come back within 1e-5 rad in f32.
+        #[test]
+        fn whole_body_angles_round_trip(
+            q in prop::array::uniform23(-1.4f64..1.4),
+            yaw in -3.1f64..3.1, pitch in -0.5f64..0.5, roll in -0.5f64..0.5,
+        ) {
+            let truth = Posture {
+                position: Vector3::new(0.3, -0.2, 0.9),
+                orientation: UnitQuaternion::from_euler_angles(roll, pitch, yaw),
+                q: SVector::from(q),
+            };
+            let mut suit = suit(Box::new(move |_| truth));
+            let d = decode(&suit.sample(0.0).expect("sample"));
+            let model = whole_body::model(&anthropometry32()).expect("model");
+            let p = Mapping::whole_body(&model).expect("mapping").posture(&d.poses).expect("posture");
+            let err = (p.q.cast::<f64>() - truth.q).amax();
+            prop_assert!(err <= 1e-5, "error {err:e} rad");
+        }
+    }
+}
