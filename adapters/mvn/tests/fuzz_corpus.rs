@@ -2,10 +2,12 @@
 //! `mvn_reassembly` (`fuzz/corpus/<target>/`) on stable, so CI runs every
 //! seed even where cargo-fuzz (nightly) does not.
 //!
-//! The seeds are datagrams of the simulated suit (every type it emits, split
-//! parts, faults) plus the fact sheet's vectors; they are written by the
-//! ignored test `write_seeds` (`cargo test -p ergo-mvn --test fuzz_corpus --
-//! --ignored`).
+//! The named seeds are datagrams of the simulated suit (every type it emits,
+//! split parts, faults) and the fact sheet's vectors, written by the ignored
+//! test `write_seeds` (`cargo test -p ergo-mvn --test fuzz_corpus --
+//! --ignored`); the files named by hash are the inputs of two-minute fuzz
+//! runs kept by `cargo +nightly fuzz run <target> <new> <runs> -- -merge=1`
+//! (for `mvn_reassembly`, those under 1.5 kB).
 
 mod fuzz_checks;
 
