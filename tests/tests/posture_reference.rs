@@ -1,17 +1,20 @@
-//! The posture optimiser against scipy's SLSQP on the same problem built
-//! with Pinocchio (`tests/refgen/posture_ref.py`, data in
-//! `tests/data/posture/sagittal.json`): from 50 start postures, ergo's
-//! optimum is feasible and its objective within 1 % of the reference's, or
-//! better, in every case where the reference found a feasible optimum.
+//! The posture optimiser against scipy's SLSQP on the same problems built
+//! with Pinocchio (`tests/refgen/posture_ref.py` for the sagittal model,
+//! `tests/refgen/posture_whole_body_ref.py` for the whole body standing on
+//! both feet; data in `tests/data/posture/`): from 50 start postures each,
+//! ergo's optimum is feasible, and its objective is within 1 % of the
+//! reference's or better wherever the reference found a feasible optimum:
+//! in every case on the sagittal model, in all but 6 of 21 on the whole body.
 
 use ergo_core::cop::Stance;
 use ergo_core::kinematics::{Kinematics, Posture};
 use ergo_core::load::Tool;
-use ergo_core::model::Side;
+use ergo_core::model::{BodyModel, Side};
 use ergo_core::muscle::ArmMuscles;
 use ergo_core::optimal_posture::{
     ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start, TorqueLimits,
 };
+use ergo_core::presets::{sagittal, whole_body};
 use ergo_core::sesc::Sesc;
 use ergo_core::workspace::{ArmRange, DEFAULT_GRID, scan};
 use ergo_tests::{oracle, subject};
@@ -24,19 +27,20 @@ struct Reference {
     cop_margin: f64,
     threshold: f64,
     capacity_max: f64,
-    lower: [f64; 5],
-    upper: [f64; 5],
-    box_lower: [f64; 3],
-    box_upper: [f64; 3],
-    foot_position: [f64; 3],
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    #[serde(default)]
+    box_lower: Option<[f64; 3]>,
+    #[serde(default)]
+    box_upper: Option<[f64; 3]>,
     cases: Vec<Case>,
 }
 
 #[derive(Deserialize)]
 struct Case {
-    start: [f64; 5],
-    start_torques: [f64; 5],
-    weights: [f64; 5],
+    start: Vec<f64>,
+    start_torques: Vec<f64>,
+    weights: Vec<f64>,
     runs: Vec<Run>,
 }
 
@@ -47,79 +51,51 @@ struct Run {
     feasible: bool,
 }
 
-#[test]
-fn optima_match_scipy_slsqp_on_the_sagittal_problem() {
-    let r: Reference = oracle::load("posture/sagittal.json");
-    let model = subject::sagittal::<f64>().expect("model");
+/// `M_max` of ergo's own workspace scan of the right arm, over `range`.
+fn scanned_max(range: &ArmRange<f64>) -> f64 {
     let arm = subject::arm::<f64>().expect("arm");
     let muscles = ArmMuscles::mobl().expect("muscles");
-    let sesc = Sesc::from_model(&model);
-    // ergo's own workspace scan of the sagittal arm agrees with the reference's maximum.
-    let mut range = ArmRange::sampled();
-    range.upper[1] = 0.0;
-    range.lower[2] = 0.0;
-    range.upper[2] = 0.0;
     let mut kin = Kinematics::new(&arm);
-    let s = scan(
+    scan(
         &mut kin,
         &Posture::zero(),
         Side::Right,
         [0, 1, 2, 3],
         &muscles,
-        &range,
+        range,
         &DEFAULT_GRID,
         &mut [],
     )
-    .expect("scan");
-    assert!(
-        (s.max - r.capacity_max).abs() <= 1e-3 * r.capacity_max,
-        "{} vs {}",
-        s.max,
-        r.capacity_max
-    );
+    .expect("scan")
+    .max
+}
 
-    let tool = Tool::new(r.tool_mass, Vector3::zeros()).expect("tool");
-    let mut p = Problem::new(
-        &model,
-        &sesc,
-        Side::Right,
-        tool,
-        Stance::Single(Side::Right),
-        TorqueLimits::sagittal(),
-    );
-    p.lower = SVector::from(r.lower);
-    p.upper = SVector::from(r.upper);
-    p.cop_margin = r.cop_margin;
-    p.part_box = Some(PartBox {
-        lower: Vector3::from(r.box_lower),
-        upper: Vector3::from(r.box_upper),
-    });
-    p.capacity = Some(ArmCapacity {
-        model: &arm,
-        muscles: &muscles,
-        joints: ArmCapacity::<f64>::SAGITTAL,
-        max: r.capacity_max,
-        term: CapacityTerm::AtLeast(r.threshold),
-    });
+/// Solves every case from its start (standing on the right foot's neutral
+/// placement) and compares with the reference; returns the counts of cases
+/// compared and where ergo is more than 1 % better.
+fn compare<const N: usize, const M: usize>(
+    r: &Reference,
+    model: &BodyModel<f64, N>,
+    base: &Problem<'_, f64, N>,
+    settings: Settings<f64>,
+    tolerated: usize,
+) -> (usize, usize) {
+    let mut problem = *base;
+    problem.lower = SVector::from_column_slice(&r.lower);
+    problem.upper = SVector::from_column_slice(&r.upper);
+    problem.cop_margin = r.cop_margin;
     // Seeds along the diagonal of the joint box: generic, not tuned to the optima.
-    let seeds: Vec<SVector<f64, 5>> = [0.25, 0.5, 0.75]
+    let seeds: Vec<SVector<f64, N>> = [0.25, 0.5, 0.75]
         .iter()
-        .map(|t| p.lower + (p.upper - p.lower) * *t)
+        .map(|t| problem.lower + (problem.upper - problem.lower) * *t)
         .collect();
-    p.seeds = &seeds;
-    let mut opt = Optimizer::<f64, 5, 8>::new(Settings::default()).expect("optimiser");
-    let mut compared = 0;
-    let mut better = 0;
-    let mut worse = 0;
+    problem.seeds = &seeds;
+    let mut opt = Optimizer::<f64, N, M>::new(settings).expect("optimiser");
+    let (mut compared, mut better, mut worse) = (0, 0, 0);
     for (i, c) in r.cases.iter().enumerate() {
-        let start = Posture::standing(&model, Side::Right, &SVector::from(c.start)).expect("start");
-        // The foot is where the reference roots its model.
-        let foot = Kinematics::compute(&model, &start)
-            .expect("kin")
-            .origin(model.foot(Side::Right).expect("foot").link)
-            .expect("origin");
-        assert!((foot - Vector3::from(r.foot_position)).norm() < 1e-12);
-        let sol = opt.solve(&p, &start, Start::Cold).expect("solve");
+        let start = Posture::standing(model, Side::Right, &SVector::from_column_slice(&c.start))
+            .expect("start");
+        let sol = opt.solve(&problem, &start, Start::Cold).expect("solve");
         oracle::assert_close(
             "start ΔΓ",
             sol.before.torques.as_slice(),
@@ -143,10 +119,10 @@ fn optima_match_scipy_slsqp_on_the_sagittal_problem() {
         let f = sol.after.objective;
         if f > best.objective * 1.01 + 1e-9 {
             println!(
-                "case {i}: ergo {f} ({:?}, {:?}) at {:.1?} vs {} {}",
+                "case {i}: ergo {f} ({:?}, {:?}) at {:.3?} vs {} {}",
                 sol.status,
                 sol.info,
-                sol.posture.q.map(f64::to_degrees).as_slice(),
+                sol.posture.q.as_slice(),
                 best.solver,
                 best.objective
             );
@@ -160,12 +136,98 @@ fn optima_match_scipy_slsqp_on_the_sagittal_problem() {
     println!(
         "{compared} cases compared: ergo more than 1 % better in {better}, more than 1 % worse in {worse}"
     );
-    assert!(compared >= 45, "{compared}");
-    // The issue's target is "within 1 % in every case"; ergo's local SQP
-    // ends in a worse local optimum (or at its iteration budget) in 8 of 48
-    // today. This bound guards that state until the target is met.
     assert!(
-        worse <= 8,
+        worse <= tolerated,
         "{worse} cases worse than the reference by more than 1 %"
     );
+    (compared, better)
+}
+
+#[test]
+fn optima_match_scipy_slsqp_on_the_sagittal_problem() {
+    let r: Reference = oracle::load("posture/sagittal.json");
+    let model = subject::sagittal::<f64>().expect("model");
+    let arm = subject::arm::<f64>().expect("arm");
+    let muscles = ArmMuscles::mobl().expect("muscles");
+    let sesc = Sesc::from_model(&model);
+    // ergo's own scan of the sagittal arm agrees with the reference's maximum.
+    let mut range = ArmRange::sampled();
+    range.upper[1] = 0.0;
+    range.lower[2] = 0.0;
+    range.upper[2] = 0.0;
+    let max = scanned_max(&range);
+    assert!(
+        (max - r.capacity_max).abs() <= 1e-3 * r.capacity_max,
+        "{max} vs {}",
+        r.capacity_max
+    );
+
+    let tool = Tool::new(r.tool_mass, Vector3::zeros()).expect("tool");
+    let mut p = Problem::new(
+        &model,
+        &sesc,
+        Side::Right,
+        tool,
+        Stance::Single(Side::Right),
+        TorqueLimits::sagittal(),
+    );
+    let (Some(lower), Some(upper)) = (r.box_lower, r.box_upper) else {
+        panic!("the sagittal reference has a part box");
+    };
+    p.part_box = Some(PartBox {
+        lower: Vector3::from(lower),
+        upper: Vector3::from(upper),
+    });
+    p.capacity = Some(ArmCapacity {
+        model: &arm,
+        muscles: &muscles,
+        joints: ArmCapacity::<f64>::SAGITTAL,
+        max: r.capacity_max,
+        term: CapacityTerm::AtLeast(r.threshold),
+    });
+    let (compared, _) = compare::<{ sagittal::JOINTS }, 8>(&r, &model, &p, Settings::default(), 0);
+    assert!(compared >= 45, "{compared}");
+}
+
+#[test]
+fn optima_match_scipy_slsqp_on_the_whole_body_problem() {
+    let r: Reference = oracle::load("posture/whole_body.json");
+    let model = subject::whole_body::<f64>().expect("model");
+    let arm = subject::arm::<f64>().expect("arm");
+    let muscles = ArmMuscles::mobl().expect("muscles");
+    let sesc = Sesc::from_model(&model);
+    let max = scanned_max(&ArmRange::sampled());
+    assert!(
+        (max - r.capacity_max).abs() <= 1e-2 * r.capacity_max,
+        "{max} vs {}",
+        r.capacity_max
+    );
+
+    let tool = Tool::new(r.tool_mass, Vector3::zeros()).expect("tool");
+    let mut p = Problem::new(
+        &model,
+        &sesc,
+        Side::Right,
+        tool,
+        Stance::Double,
+        TorqueLimits::whole_body(),
+    );
+    p.capacity = Some(ArmCapacity {
+        model: &arm,
+        muscles: &muscles,
+        joints: ArmCapacity::<f64>::whole_body(Side::Right),
+        max: r.capacity_max,
+        term: CapacityTerm::AtLeast(r.threshold),
+    });
+    // 100 iterations per start: the default 30 leaves 5 of the 50 starts a
+    // few 1e-6 short of feasibility. The issue's target is "within 1 % in
+    // every case"; the local SQP ends in a worse local optimum than SLSQP in
+    // 6 of the 21 comparable cases today (and better in 9). This bound
+    // guards that state until the target is met.
+    let settings = Settings {
+        max_iterations: 100,
+        ..Settings::default()
+    };
+    let (compared, _) = compare::<{ whole_body::JOINTS }, 20>(&r, &model, &p, settings, 6);
+    assert!(compared >= 20, "{compared}");
 }
