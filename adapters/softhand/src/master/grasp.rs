@@ -1,0 +1,215 @@
+//! Grasp logic: close until contact or the target closure, hold with the
+//! current limit, open; and the grasp state it reports.
+//!
+//! The hand is position-controlled in cyclic synchronous position mode, so
+//! the master ramps the target closure at `ramp_ticks_per_s`. Contact is the
+//! current reaching `contact_current_ma` (the position loop pushes against
+//! the object, the inner current regulator saturates at the limit, kim2019
+//! "Experimental Setup"); the hold target is then the contact position plus
+//! `squeeze_ticks`, so the current limit of 0x6073 sets the grip force. A
+//! held object has slipped when the current falls below
+//! `release_current_ma`: the fingers met no resistance any more.
+
+use crate::config::HandConfig;
+
+/// What the application asks of the hand.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Command {
+    /// Open fully (closure 0).
+    Open,
+    /// Close towards this closure (ticks, clamped to `0..=closure_max`) until
+    /// contact.
+    Close(i32),
+    /// Switch the drive off (CiA 402 Ready to switch on: no torque).
+    Disable,
+}
+
+/// The grasp state the master reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GraspState {
+    /// At the open position.
+    Open,
+    /// Moving towards the open position.
+    Opening,
+    /// Moving towards the target closure, no contact yet.
+    Closing,
+    /// In contact, holding with the current limit.
+    Holding,
+    /// The target closure was reached without contact.
+    Closed,
+    /// A held object slipped (current fell below the release threshold).
+    Slipped,
+    /// The master is in its safe state; see the master's fault.
+    Fault,
+}
+
+/// The grasp state machine and the target it commands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Grasp {
+    state: GraspState,
+    target: i32,
+    contact: i32,
+}
+
+impl Grasp {
+    /// A grasp at rest at `position`, reporting `Open` there.
+    #[must_use]
+    pub const fn at(position: i32) -> Self {
+        Self {
+            state: GraspState::Open,
+            target: position,
+            contact: 0,
+        }
+    }
+
+    /// The current state.
+    #[must_use]
+    pub const fn state(&self) -> GraspState {
+        self.state
+    }
+
+    /// The target closure last computed, ticks.
+    #[must_use]
+    pub const fn target(&self) -> i32 {
+        self.target
+    }
+
+    /// Resumes from `position` (after enabling or a fault): the target is
+    /// the measured position, so enabling never moves the hand.
+    pub fn resume(&mut self, position: i32, cfg: &HandConfig) {
+        self.target = position.clamp(0, cfg.closure_max);
+        self.state = if position <= cfg.tolerance_ticks {
+            GraspState::Open
+        } else {
+            GraspState::Closed
+        };
+    }
+
+    /// Marks the grasp as faulted; the target is left for the caller to hold.
+    pub fn fault(&mut self) {
+        self.state = GraspState::Fault;
+    }
+
+    /// One control cycle: the new target closure for `command`, from the
+    /// measured `position` (ticks) and `current_ma`.
+    pub fn update(
+        &mut self,
+        command: Command,
+        position: i32,
+        current_ma: i32,
+        cfg: &HandConfig,
+    ) -> i32 {
+        let step = cfg.ramp_step();
+        match command {
+            Command::Disable => {
+                self.target = position.clamp(0, cfg.closure_max);
+            }
+            Command::Open => {
+                self.target = (self.target - step).max(0);
+                self.state = if self.target == 0 && position <= cfg.tolerance_ticks {
+                    GraspState::Open
+                } else {
+                    GraspState::Opening
+                };
+            }
+            Command::Close(goal) => {
+                self.close(goal.clamp(0, cfg.closure_max), position, current_ma, cfg)
+            }
+        }
+        self.target
+    }
+
+    fn close(&mut self, goal: i32, position: i32, current_ma: i32, cfg: &HandConfig) {
+        match self.state {
+            GraspState::Open | GraspState::Opening | GraspState::Fault => {
+                self.state = GraspState::Closing;
+                self.close(goal, position, current_ma, cfg);
+            }
+            GraspState::Closing if current_ma >= i32::from(cfg.contact_current_ma) => {
+                self.contact = position;
+                self.target = (position + cfg.squeeze_ticks).min(cfg.closure_max);
+                self.state = GraspState::Holding;
+            }
+            GraspState::Closing => {
+                let step = cfg.ramp_step();
+                self.target = if self.target < goal {
+                    (self.target + step).min(goal)
+                } else {
+                    (self.target - step).max(goal)
+                };
+                if self.target == goal && (position - goal).abs() <= cfg.tolerance_ticks {
+                    self.state = GraspState::Closed;
+                }
+            }
+            GraspState::Holding if current_ma < i32::from(cfg.release_current_ma) => {
+                self.state = GraspState::Slipped;
+            }
+            GraspState::Holding | GraspState::Closed | GraspState::Slipped => {}
+        }
+    }
+
+    /// The closure at which contact was detected (meaningful in `Holding`
+    /// and `Slipped`).
+    #[must_use]
+    pub const fn contact(&self) -> i32 {
+        self.contact
+    }
+}
+
+#[cfg(test)]
+mod test {
+    use super::*;
+
+    #[test]
+    fn close_contact_hold_slip_open() {
+        let cfg = HandConfig::default();
+        let mut g = Grasp::at(0);
+        // Ramps by 20 ticks a cycle.
+        assert_eq!(g.update(Command::Close(19000), 0, 50, &cfg), 20);
+        assert_eq!(g.state(), GraspState::Closing);
+        for _ in 0..99 {
+            let _ = g.update(Command::Close(19000), 1000, 100, &cfg);
+        }
+        assert_eq!(g.target(), 2000);
+        // Contact at 8000 ticks: hold 1500 further in.
+        assert_eq!(g.update(Command::Close(19000), 8000, 900, &cfg), 9500);
+        assert_eq!(g.state(), GraspState::Holding);
+        assert_eq!(g.contact(), 8000);
+        assert_eq!(g.update(Command::Close(19000), 8400, 1400, &cfg), 9500);
+        assert_eq!(g.state(), GraspState::Holding);
+        let _ = g.update(Command::Close(19000), 9500, 200, &cfg);
+        assert_eq!(g.state(), GraspState::Slipped);
+        assert_eq!(g.update(Command::Open, 9500, 200, &cfg), 9480);
+        assert_eq!(g.state(), GraspState::Opening);
+    }
+
+    #[test]
+    fn closed_without_contact_and_clamped() {
+        let cfg = HandConfig::default();
+        let mut g = Grasp::at(0);
+        for _ in 0..2000 {
+            let _ = g.update(Command::Close(25_000), 18_900, 300, &cfg);
+        }
+        assert_eq!(g.target(), 19000, "clamped to closure_max");
+        assert_eq!(g.state(), GraspState::Closed);
+        let mut g = Grasp::at(0);
+        assert_eq!(g.update(Command::Close(-50), 0, 0, &cfg), 0);
+        assert_eq!(g.state(), GraspState::Closed);
+    }
+
+    #[test]
+    fn open_reaches_open() {
+        let cfg = HandConfig::default();
+        let mut g = Grasp::at(0);
+        g.resume(100, &cfg);
+        assert_eq!(g.state(), GraspState::Open);
+        g.resume(5000, &cfg);
+        assert_eq!(g.state(), GraspState::Closed);
+        for _ in 0..300 {
+            let _ = g.update(Command::Open, 100, 0, &cfg);
+        }
+        assert_eq!(g.target(), 0);
+        assert_eq!(g.state(), GraspState::Open);
+        assert_eq!(g.update(Command::Disable, 4321, 0, &cfg), 4321);
+    }
+}
