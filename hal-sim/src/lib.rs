@@ -3,3 +3,4 @@
 //! behind the `embedded-can` traits), so the real adapter or the real device
 //! can replace either side, and each injects faults for tests.
 #![forbid(unsafe_code)]
+pub mod hand;

@@ -24,9 +24,13 @@ pub struct HandConfig {
     /// A held object has slipped when the current falls below this, mA.
     /// Default 400.
     pub release_current_ma: u16,
-    /// How far past the contact position the hold target squeezes, ticks.
-    /// Default 1500.
+    /// How far past the contact position the hold target squeezes, ticks;
+    /// far enough that the position loop saturates at the current limit.
+    /// Default 3000.
     pub squeeze_ticks: i32,
+    /// Contact and slip are detected only when the current stays past its
+    /// threshold for this many consecutive cycles. Default 3.
+    pub debounce_cycles: u8,
     /// Speed of the closing and opening set-point ramps, ticks per second.
     /// Default 20000.
     pub ramp_ticks_per_s: i32,
@@ -64,7 +68,8 @@ impl Default for HandConfig {
             current_limit_ma: 1500,
             contact_current_ma: 800,
             release_current_ma: 400,
-            squeeze_ticks: 1500,
+            squeeze_ticks: 3000,
+            debounce_cycles: 3,
             ramp_ticks_per_s: 20000,
             tolerance_ticks: 300,
             cycle_us: 1000,
@@ -103,7 +108,7 @@ impl HandConfig {
     /// `release < contact < limit`, zero times or speeds, or a heartbeat
     /// timeout not longer than the hand's heartbeat period.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let checks: [(&'static str, bool); 13] = [
+        let checks: [(&'static str, bool); 14] = [
             ("node", (1..=127).contains(&self.node)),
             (
                 "master_node",
@@ -124,6 +129,7 @@ impl HandConfig {
                 (0..=self.closure_max).contains(&self.squeeze_ticks),
             ),
             ("ramp_ticks_per_s", self.ramp_ticks_per_s > 0),
+            ("debounce_cycles", self.debounce_cycles > 0),
             ("tolerance_ticks", self.tolerance_ticks > 0),
             ("cycle_us", (100..=100_000).contains(&self.cycle_us)),
             (

@@ -49,6 +49,9 @@ pub struct Grasp {
     state: GraspState,
     target: i32,
     contact: i32,
+    /// Consecutive cycles the current has been past the threshold that
+    /// ends the present state.
+    past: u8,
 }
 
 impl Grasp {
@@ -59,6 +62,7 @@ impl Grasp {
             state: GraspState::Open,
             target: position,
             contact: 0,
+            past: 0,
         }
     }
 
@@ -119,16 +123,35 @@ impl Grasp {
         self.target
     }
 
+    /// Counts the cycles `past` holds; true once they reach the debounce.
+    fn debounced(&mut self, past: bool, cfg: &HandConfig) -> bool {
+        self.past = if past { self.past.saturating_add(1) } else { 0 };
+        self.past >= cfg.debounce_cycles
+    }
+
     fn close(&mut self, goal: i32, position: i32, current_ma: i32, cfg: &HandConfig) {
+        let past = match self.state {
+            GraspState::Closing => current_ma >= i32::from(cfg.contact_current_ma),
+            GraspState::Holding => current_ma < i32::from(cfg.release_current_ma),
+            _ => false,
+        };
+        let fire = self.debounced(past, cfg);
         match self.state {
             GraspState::Open | GraspState::Opening | GraspState::Fault => {
                 self.state = GraspState::Closing;
+                self.past = 0;
                 self.close(goal, position, current_ma, cfg);
             }
-            GraspState::Closing if current_ma >= i32::from(cfg.contact_current_ma) => {
+            GraspState::Closed if goal != self.target => {
+                self.state = GraspState::Closing;
+                self.past = 0;
+                self.close(goal, position, current_ma, cfg);
+            }
+            GraspState::Closing if fire => {
                 self.contact = position;
                 self.target = (position + cfg.squeeze_ticks).min(cfg.closure_max);
                 self.state = GraspState::Holding;
+                self.past = 0;
             }
             GraspState::Closing => {
                 let step = cfg.ramp_step();
@@ -141,7 +164,7 @@ impl Grasp {
                     self.state = GraspState::Closed;
                 }
             }
-            GraspState::Holding if current_ma < i32::from(cfg.release_current_ma) => {
+            GraspState::Holding if fire => {
                 self.state = GraspState::Slipped;
             }
             GraspState::Holding | GraspState::Closed | GraspState::Slipped => {}
@@ -171,15 +194,24 @@ mod test {
             let _ = g.update(Command::Close(19000), 1000, 100, &cfg);
         }
         assert_eq!(g.target(), 2000);
-        // Contact at 8000 ticks: hold 1500 further in.
-        assert_eq!(g.update(Command::Close(19000), 8000, 900, &cfg), 9500);
+        // A new goal from Closed closes again; see below.
+        // A one-cycle current spike is not contact.
+        let _ = g.update(Command::Close(19000), 2000, 900, &cfg);
+        let _ = g.update(Command::Close(19000), 2000, 100, &cfg);
+        assert_eq!(g.state(), GraspState::Closing);
+        // Contact at 8000 ticks (three cycles past 800 mA): hold 3000 further in.
+        let _ = g.update(Command::Close(19000), 7990, 850, &cfg);
+        let _ = g.update(Command::Close(19000), 7995, 880, &cfg);
+        assert_eq!(g.update(Command::Close(19000), 8000, 900, &cfg), 11000);
         assert_eq!(g.state(), GraspState::Holding);
         assert_eq!(g.contact(), 8000);
-        assert_eq!(g.update(Command::Close(19000), 8400, 1400, &cfg), 9500);
-        assert_eq!(g.state(), GraspState::Holding);
-        let _ = g.update(Command::Close(19000), 9500, 200, &cfg);
+        assert_eq!(g.update(Command::Close(19000), 8400, 1400, &cfg), 11000);
+        for _ in 0..3 {
+            assert_eq!(g.state(), GraspState::Holding);
+            let _ = g.update(Command::Close(19000), 11000, 200, &cfg);
+        }
         assert_eq!(g.state(), GraspState::Slipped);
-        assert_eq!(g.update(Command::Open, 9500, 200, &cfg), 9480);
+        assert_eq!(g.update(Command::Open, 11000, 200, &cfg), 10980);
         assert_eq!(g.state(), GraspState::Opening);
     }
 

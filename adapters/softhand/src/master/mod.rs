@@ -165,6 +165,7 @@ pub struct Master {
     counters: Counters,
     nmt_sent: bool,
     resetting: bool,
+    synced: bool,
     tx: Vec<CanFrame, MAX_TX>,
 }
 
@@ -204,6 +205,7 @@ impl Master {
             counters: Counters::default(),
             nmt_sent: false,
             resetting: false,
+            synced: false,
             tx: Vec::new(),
         })
     }
@@ -404,8 +406,9 @@ impl Master {
             Phase::Running => self.run(now_us, command),
             Phase::Stopped => self.hold(),
         }
-        if self.phase == Phase::Running || (self.phase == Phase::Stopped && self.feedback.is_some())
-        {
+        self.synced = self.phase == Phase::Running
+            || (self.phase == Phase::Stopped && self.feedback.is_some());
+        if self.synced {
             self.push(cob::SYNC, &sync::Repr { counter: None }, sync::Repr::emit);
         }
         if now_us >= self.next_master_heartbeat_us {
@@ -537,6 +540,11 @@ impl Master {
     /// A cycle without fresh feedback: repeat the previous set-point, and
     /// stop after `max_missed_feedback` of them.
     fn stale(&mut self) {
+        if !self.synced {
+            // No SYNC went out last cycle (the first cycle of the phase):
+            // no feedback was due.
+            return;
+        }
         bump(&mut self.counters.missed_feedback);
         self.missed = self.missed.saturating_add(1);
         if self.missed > self.cfg.max_missed_feedback {
