@@ -16,7 +16,8 @@
 //! - [`transport`]: the master over the `embedded-can` blocking and `nb`
 //!   traits; [`socketcan`](crate::socketcan) (feature `socketcan`) opens a
 //!   Linux CAN socket.
-//! - [`message`]: any frame of the bus decoded by its COB-ID.
+//! - [`message`]: any frame of the bus decoded by its COB-ID; [`fuzzing`]
+//!   drives arbitrary bytes through it and the master.
 //!
 //! The crate is `#![no_std]`, allocation-free and builds for
 //! `thumbv7em-none-eabihf`.
@@ -46,6 +47,7 @@ extern crate std;
 pub mod cia402;
 pub mod config;
 pub mod frame;
+pub mod fuzzing;
 pub mod master;
 pub mod message;
 #[cfg(feature = "socketcan")]

@@ -1,7 +1,7 @@
 //! Any frame of the hand's bus decoded into its service: what a bus monitor
 //! prints, and what the fuzz targets drive through every decoder.
 
-use embedded_can::{Frame, Id};
+use embedded_can::Frame;
 
 use crate::frame::CanFrame;
 use crate::wire::cob::Cob;
@@ -118,26 +118,6 @@ pub fn round_trip(
     }
 }
 
-/// Builds a classic frame from fuzz bytes: two bytes of identifier (bit 15
-/// set: extended, with two more bytes), then up to eight data bytes.
-#[must_use]
-pub fn frame_from_bytes(bytes: &[u8]) -> Option<CanFrame> {
-    let (&[hi, lo], rest) = bytes.split_first_chunk::<2>()?;
-    if hi & 0x80 == 0 {
-        CanFrame::standard(u16::from_be_bytes([hi, lo]) & 0x7FF, first8(rest))
-    } else {
-        let (ext, rest) = rest.split_first_chunk::<2>()?;
-        let raw = u32::from_be_bytes([hi & 0x1F, lo, ext[0], ext[1]]);
-        let id = embedded_can::ExtendedId::new(raw)?;
-        CanFrame::new(Id::Extended(id), first8(rest))
-    }
-}
-
-/// At most the first eight bytes of `bytes`.
-fn first8(bytes: &[u8]) -> &[u8] {
-    &bytes[..bytes.len().min(8)]
-}
-
 #[cfg(test)]
 mod test {
     use super::*;
@@ -158,17 +138,13 @@ mod test {
     }
 
     #[test]
-    fn round_trips_and_fuzz_frames() {
-        let f = frame_from_bytes(&[0x05, 0x85, 0x37, 0x02, 0x10, 0x27, 0, 0, 0xF4, 0x01])
-            .expect("frame");
-        assert_eq!(f.cob_id(), Some(0x585 & 0x7FF));
+    fn round_trips() {
+        let f = CanFrame::standard(0x585, &[0x60, 0x00, 0x20, 0x00, 0, 0, 0, 0]).expect("frame");
         assert!(matches!(
             round_trip(&f),
             Ok(Some(Message::SdoResponse(5, _)))
         ));
-        assert!(frame_from_bytes(&[0x01]).is_none());
-        let ext = frame_from_bytes(&[0x81, 0x02, 0x03, 0x04, 0xAA]).expect("extended");
-        assert!(ext.is_extended());
-        assert_eq!(ext.data(), &[0xAA]);
+        let bad = CanFrame::standard(0x585, &[0x60]).expect("frame");
+        assert_eq!(round_trip(&bad), Ok(None));
     }
 }

@@ -247,3 +247,45 @@ fn a_lossy_bus_is_survived_and_counted() {
     assert!(c.missed_feedback > 0, "{c:?} {:?}", rig.hand.counters());
     assert!(rig.hand.counters().dropped > 0);
 }
+
+/// Records what the hand sends during boot → enable → grasp → hold, as the
+/// session seed of the fuzz target `softhand_frames` (record format of
+/// `ergo_softhand::fuzzing`).
+#[test]
+#[ignore = "writes fuzz/corpus/softhand_frames/session; run by hand"]
+fn write_fuzz_session_seed() {
+    let bus = Bus::new();
+    let sniffer = bus.port();
+    let master = Master::new(HandConfig::default()).expect("config");
+    let mut rig = Rig {
+        driver: NbDriver::new(bus.port(), master),
+        hand: SimHand::new(bus.port(), HandParams::default()),
+        now_us: 0,
+    };
+    rig.hand.set_object(Some(object()));
+    let mut seed = Vec::new();
+    let mut command = Command::Open;
+    for ms in 0..1500 {
+        if ms == 300 {
+            command = Command::Close(19_000);
+        }
+        let _ = rig.tick(command);
+        while let Ok(Some(f)) = sniffer.try_receive() {
+            let id = f.cob_id().expect("standard");
+            // Only what the master receives: the hand's frames.
+            if id & 0x7F != 5 || id == 0x205 || id == 0x605 {
+                continue;
+            }
+            let data = embedded_can::Frame::data(&f);
+            let cmd = if command == Command::Open { 0x00 } else { 0x10 };
+            seed.push(data.len() as u8 | cmd);
+            seed.extend_from_slice(&id.to_be_bytes());
+            seed.extend_from_slice(data);
+        }
+    }
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fuzz/corpus/softhand_frames/session"
+    );
+    std::fs::write(path, &seed).expect("write seed");
+}
