@@ -16,6 +16,7 @@
 //! - [`transport`]: the master over the `embedded-can` blocking and `nb`
 //!   traits; [`socketcan`](crate::socketcan) (feature `socketcan`) opens a
 //!   Linux CAN socket.
+//! - [`busload`]: the bus load of the cyclic traffic.
 //! - [`message`]: any frame of the bus decoded by its COB-ID; [`fuzzing`]
 //!   drives arbitrary bytes through it and the master.
 //!
@@ -44,6 +45,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod busload;
 pub mod cia402;
 pub mod config;
 pub mod frame;

@@ -109,6 +109,11 @@ impl<C: embedded_can::nb::Can> NbDriver<C> {
         &self.counters
     }
 
+    /// The peripheral.
+    pub const fn can(&self) -> &C {
+        &self.can
+    }
+
     /// Gives the peripheral and the master back.
     pub fn into_parts(self) -> (C, Master) {
         (self.can, self.master)
@@ -183,5 +188,10 @@ impl<C: embedded_can::blocking::Can> BlockingDriver<C> {
     /// The transport counters.
     pub const fn counters(&self) -> &LinkCounters {
         &self.counters
+    }
+
+    /// The peripheral.
+    pub const fn can(&self) -> &C {
+        &self.can
     }
 }

@@ -289,3 +289,28 @@ fn write_fuzz_session_seed() {
     );
     std::fs::write(path, &seed).expect("write seed");
 }
+
+#[test]
+fn the_blocking_driver_runs_the_same_session() {
+    use ergo_softhand::BlockingDriver;
+    let bus = Bus::new();
+    let master = Master::new(HandConfig::default()).expect("config");
+    let mut driver = BlockingDriver::new(bus.port(), master);
+    let mut hand = SimHand::new(bus.port(), HandParams::default());
+    let mut status = None;
+    for ms in 0..3000u64 {
+        // Receive exactly what is waiting, so the blocking receive never waits.
+        while driver.can().pending() > 0 {
+            driver.receive(ms * 1000).expect("no overrun");
+        }
+        let s = driver.cycle(ms * 1000, Command::Close(15_000));
+        hand.step(ms * 1000);
+        if s.grasp == GraspState::Closed {
+            status = Some(s);
+            break;
+        }
+    }
+    let s = status.expect("closed through the blocking driver");
+    assert_eq!(s.drive, Some(State::OperationEnabled));
+    assert_eq!(driver.counters().tx_errors, 0);
+}

@@ -98,6 +98,12 @@ impl Port {
         self.bus.inner.1.notify_all();
     }
 
+    /// The number of frames waiting in this port's queue.
+    #[must_use]
+    pub fn pending(&self) -> usize {
+        self.bus.lock().queues[self.index].frames.len()
+    }
+
     /// The next received frame, if any.
     ///
     /// # Errors

@@ -109,7 +109,9 @@ impl Grasp {
                 self.target = position.clamp(0, cfg.closure_max);
             }
             Command::Open => {
-                self.target = (self.target - step).max(0);
+                // A squeezing target lies beyond the fingers: open from
+                // where they are.
+                self.target = (self.target.min(position) - step).max(0);
                 self.state = if self.target == 0 && position <= cfg.tolerance_ticks {
                     GraspState::Open
                 } else {
@@ -211,7 +213,7 @@ mod test {
             let _ = g.update(Command::Close(19000), 11000, 200, &cfg);
         }
         assert_eq!(g.state(), GraspState::Slipped);
-        assert_eq!(g.update(Command::Open, 11000, 200, &cfg), 10980);
+        assert_eq!(g.update(Command::Open, 10500, 200, &cfg), 10480);
         assert_eq!(g.state(), GraspState::Opening);
     }
 
