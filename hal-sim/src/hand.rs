@@ -13,6 +13,29 @@
 //! - [`socketcand`]: the text-protocol bridge on 127.0.0.1;
 //! - [`realtime`]: the hand stepped at 1 kHz of wall-clock time, for a
 //!   master in another process.
+//!
+//! The master of `ergo-softhand` and the simulated hand in lockstep, one
+//! millisecond per loop, from power-on to a drive that follows set-points:
+//!
+//! ```
+//! use ergo_hal_sim::hand::{Bus, HandParams, SimHand};
+//! use ergo_softhand::cia402::State;
+//! use ergo_softhand::{Command, HandConfig, Master, NbDriver, Phase};
+//!
+//! let bus = Bus::new();
+//! let mut master = NbDriver::new(bus.port(), Master::new(HandConfig::default())?);
+//! let mut hand = SimHand::new(bus.port(), HandParams::default());
+//! let mut status = master.cycle(0, Command::Open);
+//! hand.step(0);
+//! for ms in 1..200 {
+//!     status = master.cycle(ms * 1000, Command::Open);
+//!     hand.step(ms * 1000);
+//! }
+//! assert_eq!(status.phase, Phase::Running);
+//! assert_eq!(status.drive, Some(State::OperationEnabled));
+//! assert_eq!(hand.dictionary().mode, 8); // cyclic synchronous position
+//! # Ok::<(), ergo_softhand::ConfigError>(())
+//! ```
 
 pub mod bus;
 pub mod drive;

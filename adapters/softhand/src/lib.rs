@@ -14,7 +14,7 @@
 //!   the CiA 402 state machine, cyclic set-points and feedback, grasp logic,
 //!   and the safe state on a lost heartbeat or an emergency.
 //! - [`transport`]: the master over the `embedded-can` blocking and `nb`
-//!   traits; [`socketcan`](crate::socketcan) (feature `socketcan`) opens a
+//!   traits; the `socketcan` module (feature `socketcan`) opens a
 //!   Linux CAN socket.
 //! - [`busload`]: the bus load of the cyclic traffic.
 //! - [`message`]: any frame of the bus decoded by its COB-ID; [`fuzzing`]

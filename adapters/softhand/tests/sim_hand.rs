@@ -314,3 +314,29 @@ fn the_blocking_driver_runs_the_same_session() {
     assert_eq!(s.drive, Some(State::OperationEnabled));
     assert_eq!(driver.counters().tx_errors, 0);
 }
+
+#[test]
+fn without_fresh_feedback_the_target_is_frozen_then_the_hand_stopped() {
+    let mut rig = Rig::new();
+    let _ = rig.enabled();
+    let s = rig.until(Command::Close(19_000), 3000, |s| s.target > 5000);
+    assert_eq!(s.grasp, GraspState::Closing);
+    // Every frame of the hand is lost from now on.
+    rig.hand.set_faults(
+        Faults {
+            drop_tx: 1.0,
+            ..Faults::default()
+        },
+        3,
+    );
+    let _ = rig.tick(Command::Close(19_000)); // the last TPDO already queued
+    let frozen = rig.tick(Command::Close(19_000)).target;
+    for _ in 0..4 {
+        let s = rig.tick(Command::Close(19_000));
+        assert_eq!(s.phase, Phase::Running);
+        assert_eq!(s.target, frozen, "no new motion from stale data");
+    }
+    let s = rig.until(Command::Close(19_000), 10, |s| s.phase == Phase::Stopped);
+    assert_eq!(s.fault, Some(Fault::FeedbackLost));
+    assert!(rig.driver.master().counters().missed_feedback >= 5);
+}

@@ -27,20 +27,22 @@
 pub mod grasp;
 pub mod setup;
 
-use embedded_can::Frame;
+mod cyclic;
+mod receive;
+
 use heapless::Vec;
 
-use crate::cia402::{self, State, control};
+use crate::cia402::{State, control};
 use crate::config::{ConfigError, HandConfig};
 use crate::frame::CanFrame;
-use crate::wire::cob::{self, Cob};
-use crate::wire::emcy::{self, Code};
+use crate::wire::cob;
+use crate::wire::emcy::Code;
 use crate::wire::heartbeat::{self, State as NmtState};
-use crate::wire::pdo::{Feedback, Setpoint};
-use crate::wire::sdo::{AbortCode, Object, Request, Response};
-use crate::wire::{nmt, sync};
+use crate::wire::pdo::Feedback;
+use crate::wire::sdo::{AbortCode, Object};
+use crate::wire::sync;
 use grasp::{Command, Grasp, GraspState};
-use setup::{Check, Step};
+use setup::Step;
 
 /// Frames the master may queue in one cycle.
 pub const MAX_TX: usize = 4;
@@ -288,112 +290,6 @@ impl Master {
         }
     }
 
-    /// Takes one received frame. Frames that do not belong to this hand, or
-    /// that the current phase does not expect, are counted and ignored.
-    pub fn on_frame(&mut self, frame: &impl Frame, now_us: u64) {
-        bump(&mut self.counters.received);
-        let node = self.cfg.node;
-        let cob = match frame.id() {
-            embedded_can::Id::Standard(id) if !frame.is_remote_frame() => {
-                Cob::classify(id.as_raw())
-            }
-            _ => return bump(&mut self.counters.unexpected),
-        };
-        let data = frame.data();
-        match cob {
-            Cob::Heartbeat(n) if n == node => self.on_heartbeat(data, now_us),
-            Cob::Emcy(n) if n == node => self.on_emcy(data),
-            Cob::SdoResponse(n) if n == node => self.on_sdo(data),
-            Cob::Tpdo { pdo: 1, node: n } if n == node => self.on_feedback(data),
-            _ => bump(&mut self.counters.unexpected),
-        }
-    }
-
-    fn on_heartbeat(&mut self, data: &[u8], now_us: u64) {
-        let Ok(hb) = heartbeat::Repr::parse(data) else {
-            return bump(&mut self.counters.malformed);
-        };
-        match (self.phase, hb.state) {
-            (Phase::Booting, NmtState::BootUp) => {
-                self.step = 0;
-                self.enter(Phase::Configuring, now_us);
-            }
-            (Phase::Starting, NmtState::Operational) => {
-                self.last_heartbeat_us = now_us;
-                self.grasp = Grasp::at(0);
-                self.enter(Phase::Running, now_us);
-            }
-            (Phase::Running, NmtState::Operational) | (Phase::Stopped, _) => {
-                self.last_heartbeat_us = now_us;
-            }
-            (Phase::Running, other) => self.stop(Fault::NodeState(other)),
-            (Phase::Configuring | Phase::Starting, _) => {}
-            (Phase::Booting, _) => bump(&mut self.counters.unexpected),
-        }
-    }
-
-    fn on_emcy(&mut self, data: &[u8]) {
-        let Ok(e) = emcy::Repr::parse(data) else {
-            return bump(&mut self.counters.malformed);
-        };
-        bump(&mut self.counters.emcy);
-        if !e.is_reset() {
-            self.stop(Fault::Emcy {
-                code: e.code,
-                register: e.register,
-            });
-        }
-    }
-
-    fn on_feedback(&mut self, data: &[u8]) {
-        let Ok(fb) = Feedback::parse(data) else {
-            return bump(&mut self.counters.malformed);
-        };
-        if !matches!(self.phase, Phase::Running | Phase::Stopped) {
-            return bump(&mut self.counters.unexpected);
-        }
-        if self.fresh {
-            bump(&mut self.counters.duplicate_feedback);
-        }
-        self.feedback = Some(fb);
-        self.fresh = true;
-    }
-
-    fn on_sdo(&mut self, data: &[u8]) {
-        let Ok(resp) = Response::parse(data) else {
-            return bump(&mut self.counters.malformed);
-        };
-        let Some(p) = self.pending.filter(|p| p.step.object() == resp.object()) else {
-            return bump(&mut self.counters.unexpected);
-        };
-        match (p.step, resp) {
-            (_, Response::Abort { object, code }) => self.stop(Fault::SdoAbort { object, code }),
-            (Step::Write(..), Response::DownloadAck { .. }) => self.sdo_done(),
-            (Step::Read(object, check), Response::Upload { value, .. }) => {
-                let v = value.to_u32();
-                let ok = match check {
-                    Check::DeviceType => v & 0xFFFF == cia402::od::DEVICE_TYPE_SERVO & 0xFFFF,
-                    Check::SupportsCsp => v & cia402::od::SUPPORTS_CSP != 0,
-                    Check::RatedCurrent => {
-                        self.rated_ma = v;
-                        v > 0
-                    }
-                };
-                if ok {
-                    self.sdo_done();
-                } else {
-                    self.stop(Fault::WrongDevice(object));
-                }
-            }
-            _ => bump(&mut self.counters.unexpected),
-        }
-    }
-
-    fn sdo_done(&mut self) {
-        self.pending = None;
-        self.step += 1;
-    }
-
     /// One control cycle at `now_us` (a monotonic clock in µs, called every
     /// `cycle_us`): runs the phase, and returns the frames to send now, in
     /// order.
@@ -436,140 +332,5 @@ impl Master {
             // MAX_TX covers the most one cycle queues (RPDO, SYNC, heartbeat).
             let _ = self.tx.push(f);
         }
-    }
-
-    fn boot(&mut self, now_us: u64) {
-        let waited = now_us.saturating_sub(self.phase_since_us);
-        if self.nmt_sent && waited < ms(self.cfg.boot_timeout_ms) {
-            return;
-        }
-        if self.attempts >= BOOT_ATTEMPTS {
-            return self.stop(Fault::NoBootUp);
-        }
-        self.attempts += 1;
-        self.phase_since_us = now_us;
-        self.nmt_sent = true;
-        let reset = nmt::Repr {
-            command: nmt::Command::ResetNode,
-            node: self.cfg.node,
-        };
-        self.push(cob::NMT, &reset, nmt::Repr::emit);
-    }
-
-    fn configure(&mut self, now_us: u64) {
-        if let Some(p) = self.pending {
-            if now_us.saturating_sub(p.sent_us) < ms(self.cfg.sdo_timeout_ms) {
-                return;
-            }
-            if p.retried {
-                return self.stop(Fault::SdoTimeout(p.step.object()));
-            }
-            bump(&mut self.counters.sdo_retries);
-            return self.send_sdo(p.step, now_us, true);
-        }
-        match setup::step(&self.cfg, self.rated_ma, self.step) {
-            Some(step) => self.send_sdo(step, now_us, false),
-            None => {
-                self.enter(Phase::Starting, now_us);
-                self.start(now_us);
-            }
-        }
-    }
-
-    fn send_sdo(&mut self, step: Step, now_us: u64, retried: bool) {
-        let req = match step {
-            Step::Read(object, _) => Request::Upload { object },
-            Step::Write(object, value) => Request::Download { object, value },
-        };
-        self.pending = Some(Pending {
-            step,
-            sent_us: now_us,
-            retried,
-        });
-        self.push(cob::SDO_RX + u16::from(self.cfg.node), &req, Request::emit);
-    }
-
-    fn start(&mut self, now_us: u64) {
-        if !self.nmt_sent {
-            self.nmt_sent = true;
-            let start = nmt::Repr {
-                command: nmt::Command::Start,
-                node: self.cfg.node,
-            };
-            self.push(cob::NMT, &start, nmt::Repr::emit);
-        } else if now_us.saturating_sub(self.phase_since_us) > ms(self.cfg.boot_timeout_ms) {
-            self.stop(Fault::NoStart);
-        }
-    }
-
-    fn run(&mut self, now_us: u64, command: Command) {
-        if now_us.saturating_sub(self.last_heartbeat_us) > ms(self.cfg.heartbeat_timeout_ms) {
-            self.stop(Fault::HeartbeatLost);
-            return self.hold();
-        }
-        let Some(fb) = self.feedback.filter(|_| self.fresh) else {
-            return self.stale();
-        };
-        self.missed = 0;
-        let state = State::from_statusword(fb.statusword);
-        let faulted = matches!(state, State::Fault | State::FaultReactionActive);
-        if faulted && !self.resetting {
-            self.stop(Fault::DriveFault);
-            return self.hold();
-        }
-        self.resetting &= faulted;
-        let current = self.current_ma(&fb);
-        let (controlword, target) = match (command, state) {
-            (Command::Disable, _) => {
-                let _ = self.grasp.update(command, fb.position, current, &self.cfg);
-                (control::SHUTDOWN, fb.position)
-            }
-            (_, State::OperationEnabled) => (
-                control::ENABLE_OPERATION,
-                self.grasp.update(command, fb.position, current, &self.cfg),
-            ),
-            (_, s) => {
-                self.grasp.resume(fb.position, &self.cfg);
-                let cw = cia402::towards_enabled(s).unwrap_or(self.controlword);
-                (cw, fb.position)
-            }
-        };
-        self.send_setpoint(controlword, target);
-    }
-
-    /// A cycle without fresh feedback: repeat the previous set-point, and
-    /// stop after `max_missed_feedback` of them.
-    fn stale(&mut self) {
-        if !self.synced {
-            // No SYNC went out last cycle (the first cycle of the phase):
-            // no feedback was due.
-            return;
-        }
-        bump(&mut self.counters.missed_feedback);
-        self.missed = self.missed.saturating_add(1);
-        if self.missed > self.cfg.max_missed_feedback {
-            self.stop(Fault::FeedbackLost);
-            return self.hold();
-        }
-        if self.feedback.is_some() {
-            self.send_setpoint(self.controlword, self.grasp.target());
-        }
-    }
-
-    /// The safe state's set-point: quick stop, target at the last measured
-    /// closure; nothing before any feedback came (the hand never ran).
-    fn hold(&mut self) {
-        if let Some(fb) = self.feedback {
-            self.send_setpoint(control::QUICK_STOP, fb.position);
-        }
-    }
-
-    fn send_setpoint(&mut self, controlword: u16, target: i32) {
-        self.controlword = controlword;
-        let sp = Setpoint {
-            controlword,
-            target: target.clamp(0, self.cfg.closure_max),
-        };
-        self.push(cob::RPDO1 + u16::from(self.cfg.node), &sp, Setpoint::emit);
     }
 }
