@@ -340,3 +340,66 @@ fn without_fresh_feedback_the_target_is_frozen_then_the_hand_stopped() {
     assert_eq!(s.fault, Some(Fault::FeedbackLost));
     assert!(rig.driver.master().counters().missed_feedback >= 5);
 }
+
+#[test]
+fn a_hand_that_never_boots_is_reported() {
+    let mut rig = Rig::new();
+    rig.hand.set_faults(
+        Faults {
+            silent: true,
+            ..Faults::default()
+        },
+        1,
+    );
+    // Three NMT resets, 500 ms apart.
+    let s = rig.until(Command::Open, 2000, |s| s.phase == Phase::Stopped);
+    assert_eq!(s.fault, Some(Fault::NoBootUp));
+    assert!(rig.now_us >= 1_500_000);
+}
+
+#[test]
+fn an_sdo_abort_stops_the_configuration() {
+    // A 500 mA motor cannot take a 1500 mA limit: 3000 ‰ is refused.
+    let bus = Bus::new();
+    let master = Master::new(HandConfig::default()).expect("config");
+    let params = HandParams {
+        rated_ma: 500,
+        ..HandParams::default()
+    };
+    let mut rig = Rig {
+        driver: NbDriver::new(bus.port(), master),
+        hand: SimHand::new(bus.port(), params),
+        now_us: 0,
+    };
+    let s = rig.until(Command::Open, 500, |s| s.phase == Phase::Stopped);
+    assert_eq!(
+        s.fault,
+        Some(Fault::SdoAbort {
+            object: od::MAX_CURRENT,
+            code: ergo_softhand::wire::sdo::AbortCode::ValueTooHigh
+        })
+    );
+    // Nothing cyclic is sent to a hand that never ran.
+    assert!(rig.driver.master().status().drive.is_none());
+}
+
+#[test]
+fn an_sdo_server_that_stops_answering_times_out_after_one_retry() {
+    let mut rig = Rig::new();
+    // The hand boots (its boot-up goes out), then hears nothing more.
+    let _ = rig.tick(Command::Open);
+    rig.hand.set_faults(
+        Faults {
+            drop_rx: 1.0,
+            ..Faults::default()
+        },
+        5,
+    );
+    let s = rig.until(Command::Open, 500, |s| s.phase == Phase::Stopped);
+    assert!(
+        matches!(s.fault, Some(Fault::SdoTimeout(_))),
+        "{:?}",
+        s.fault
+    );
+    assert_eq!(rig.driver.master().counters().sdo_retries, 1);
+}
