@@ -18,6 +18,9 @@ use super::drive::Drive;
 use super::dynamics::{Hand, Mechanics, Object};
 use super::od::{Dictionary, Identity};
 
+/// Statusword bit 10 (target reached) within this many ticks of the target.
+const TARGET_WINDOW: f64 = 100.0;
+
 /// Frames handled per step at most (a bound on a flooded bus).
 const MAX_RX_PER_STEP: usize = 256;
 
@@ -177,9 +180,7 @@ impl SimHand {
         }
         for _ in 0..MAX_RX_PER_STEP {
             match self.port.try_receive() {
-                Ok(Some(f)) if self.lose(self.faults.drop_rx) => {
-                    let _ = f;
-                }
+                Ok(Some(_)) if self.lose(self.faults.drop_rx) => {}
                 Ok(Some(f)) => self.on_frame(&f),
                 Ok(None) => break,
                 Err(_) => self.counters.overruns += 1,
@@ -335,7 +336,7 @@ impl SimHand {
         if self.hand.limited {
             sw |= status::INTERNAL_LIMIT;
         }
-        if (f64::from(self.od.target) - self.hand.q).abs() < 100.0 {
+        if (f64::from(self.od.target) - self.hand.q).abs() < TARGET_WINDOW {
             sw |= status::TARGET_REACHED;
         }
         self.od.statusword = sw;
