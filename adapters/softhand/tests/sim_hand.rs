@@ -354,6 +354,11 @@ fn a_hand_that_never_boots_is_reported() {
     // Three NMT resets, 500 ms apart.
     let s = rig.until(Command::Open, 2000, |s| s.phase == Phase::Stopped);
     assert_eq!(s.fault, Some(Fault::NoBootUp));
+    let text = s.fault.map(|f| f.to_string());
+    assert_eq!(
+        text.as_deref(),
+        Some("no boot-up message after the NMT resets")
+    );
     assert!(rig.now_us >= 1_500_000);
 }
 
@@ -378,6 +383,11 @@ fn an_sdo_abort_stops_the_configuration() {
             object: od::MAX_CURRENT,
             code: ergo_softhand::wire::sdo::AbortCode::ValueTooHigh
         })
+    );
+    let text = s.fault.map(|f| f.to_string());
+    assert_eq!(
+        text.as_deref(),
+        Some("SDO transfer of 0x6073:0 aborted with 0x06090031")
     );
     // Nothing cyclic is sent to a hand that never ran.
     assert!(rig.driver.master().status().drive.is_none());

@@ -23,6 +23,14 @@ pub enum BusError {
     Overrun,
 }
 
+impl std::fmt::Display for BusError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("frames lost: the port's receive queue was full")
+    }
+}
+
+impl std::error::Error for BusError {}
+
 impl embedded_can::Error for BusError {
     fn kind(&self) -> embedded_can::ErrorKind {
         embedded_can::ErrorKind::Overrun

@@ -99,6 +99,45 @@ pub enum Fault {
     WrongDevice(Object),
 }
 
+impl core::fmt::Display for Fault {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::NoBootUp => f.write_str("no boot-up message after the NMT resets"),
+            Self::NoStart => f.write_str("no Operational heartbeat after NMT start"),
+            Self::HeartbeatLost => f.write_str("the hand's heartbeat stopped"),
+            Self::NodeState(s) => write!(f, "the hand left Operational ({s:?})"),
+            Self::Emcy { code, register } => {
+                write!(
+                    f,
+                    "emergency {:#06x} (error register {register:#04x})",
+                    u16::from(*code)
+                )
+            }
+            Self::DriveFault => f.write_str("the drive reported CiA 402 Fault"),
+            Self::FeedbackLost => f.write_str("no feedback PDO for too many cycles"),
+            Self::SdoAbort { object, code } => write!(
+                f,
+                "SDO transfer of {:#06x}:{} aborted with {:#010x}",
+                object.index,
+                object.subindex,
+                u32::from(*code)
+            ),
+            Self::SdoTimeout(o) => {
+                write!(f, "no SDO response for {:#06x}:{}", o.index, o.subindex)
+            }
+            Self::WrongDevice(o) => {
+                write!(
+                    f,
+                    "not a CiA 402 hand in CSP mode ({:#06x}:{})",
+                    o.index, o.subindex
+                )
+            }
+        }
+    }
+}
+
+impl core::error::Error for Fault {}
+
 /// Event counters; all saturate.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Counters {
