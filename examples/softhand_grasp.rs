@@ -6,7 +6,7 @@
 //! `cargo run -p ergo-examples --bin softhand-grasp`
 
 use ergo_hal_sim::hand::{Bus, HandParams, Object, SimHand};
-use ergo_softhand::{Command, GraspState, HandConfig, Master, NbDriver, Status};
+use ergo_softhand::{Command, Driver, GraspState, HandConfig, Master, Status};
 
 /// What the application asks, by time (ms).
 fn command_at(ms: u64) -> Command {
@@ -40,7 +40,7 @@ fn main() {
             std::process::exit(1);
         }
     };
-    let mut driver = NbDriver::new(bus.port(), master);
+    let mut driver = Driver::new(bus.port(), master);
     let mut hand = SimHand::new(bus.port(), HandParams::default());
     // A part whose surface the fingers meet at closure 9000, fairly stiff.
     hand.set_object(Some(Object {

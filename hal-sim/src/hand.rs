@@ -20,10 +20,10 @@
 //! ```
 //! use ergo_hal_sim::hand::{Bus, HandParams, SimHand};
 //! use ergo_softhand::cia402::State;
-//! use ergo_softhand::{Command, HandConfig, Master, NbDriver, Phase};
+//! use ergo_softhand::{Command, HandConfig, Master, Driver, Phase};
 //!
 //! let bus = Bus::new();
-//! let mut master = NbDriver::new(bus.port(), Master::new(HandConfig::default())?);
+//! let mut master = Driver::new(bus.port(), Master::new(HandConfig::default())?);
 //! let mut hand = SimHand::new(bus.port(), HandParams::default());
 //! let mut status = master.cycle(0, Command::Open);
 //! hand.step(0);

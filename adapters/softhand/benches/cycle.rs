@@ -11,13 +11,13 @@ use ergo_hal_sim::hand::{Bus, HandParams, SimHand};
 use ergo_softhand::busload::{cyclic_load, frame_bits};
 use ergo_softhand::cia402::State;
 use ergo_softhand::wire::pdo::Feedback;
-use ergo_softhand::{CanFrame, Command, HandConfig, Master, NbDriver, Phase};
+use ergo_softhand::{CanFrame, Command, Driver, HandConfig, Master, Phase};
 use std::hint::black_box;
 
 /// A master at Operation enabled, and the time it got there.
 fn running_master() -> (Master, u64) {
     let bus = Bus::new();
-    let mut driver = NbDriver::new(
+    let mut driver = Driver::new(
         bus.port(),
         Master::new(HandConfig::default()).expect("config"),
     );

@@ -61,4 +61,4 @@ pub use config::{ConfigError, HandConfig};
 pub use frame::CanFrame;
 pub use master::grasp::{Command, GraspState};
 pub use master::{Counters, Fault, Master, Phase, Status};
-pub use transport::{BlockingDriver, LinkCounters, NbDriver};
+pub use transport::{Driver, LinkCounters};

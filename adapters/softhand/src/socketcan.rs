@@ -1,5 +1,5 @@
 //! SocketCAN transport (Linux, feature `socketcan`): opens a raw CAN socket
-//! for [`crate::NbDriver`] and tells a machine without kernel CAN (fact sheet
+//! for [`crate::Driver`] and tells a machine without kernel CAN (fact sheet
 //! section 4: `EAFNOSUPPORT`, errno 97, or a missing interface, `ENODEV`,
 //! errno 19) from other failures.
 
@@ -37,7 +37,7 @@ const EAFNOSUPPORT: i32 = 97;
 const ENODEV: i32 = 19;
 
 /// Opens interface `iface` (e.g. `"can0"`) as a non-blocking raw CAN socket,
-/// ready for [`crate::NbDriver`].
+/// ready for [`crate::Driver`].
 ///
 /// # Errors
 /// [`OpenError`], classified by errno.

@@ -12,7 +12,7 @@ use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use ergo_hal_sim::hand::{Bus, HandParams, Object, SimHand};
-use ergo_softhand::{Command, GraspState, HandConfig, Master, NbDriver, Phase};
+use ergo_softhand::{Command, Driver, GraspState, HandConfig, Master, Phase};
 
 struct Counting;
 
@@ -53,7 +53,7 @@ fn the_master_cycle_does_not_allocate() {
     assert_eq!(n, 1);
 
     let bus = Bus::new();
-    let mut driver = NbDriver::new(
+    let mut driver = Driver::new(
         bus.port(),
         Master::new(HandConfig::default()).expect("config"),
     );

@@ -7,10 +7,10 @@ use ergo_hal_sim::hand::{Bus, Faults, HandParams, Object, SimHand};
 use ergo_softhand::cia402::{State, od};
 use ergo_softhand::wire::emcy::Code;
 use ergo_softhand::wire::heartbeat::State as NmtState;
-use ergo_softhand::{Command, Fault, GraspState, HandConfig, Master, NbDriver, Phase, Status};
+use ergo_softhand::{Command, Driver, Fault, GraspState, HandConfig, Master, Phase, Status};
 
 struct Rig {
-    driver: NbDriver<ergo_hal_sim::hand::Port>,
+    driver: Driver<ergo_hal_sim::hand::Port>,
     hand: SimHand,
     now_us: u64,
 }
@@ -19,7 +19,7 @@ impl Rig {
     fn new() -> Self {
         let bus = Bus::new();
         let master = Master::new(HandConfig::default()).expect("config");
-        let driver = NbDriver::new(bus.port(), master);
+        let driver = Driver::new(bus.port(), master);
         let hand = SimHand::new(bus.port(), HandParams::default());
         Self {
             driver,
@@ -258,7 +258,7 @@ fn write_fuzz_session_seed() {
     let sniffer = bus.port();
     let master = Master::new(HandConfig::default()).expect("config");
     let mut rig = Rig {
-        driver: NbDriver::new(bus.port(), master),
+        driver: Driver::new(bus.port(), master),
         hand: SimHand::new(bus.port(), HandParams::default()),
         now_us: 0,
     };
@@ -292,18 +292,17 @@ fn write_fuzz_session_seed() {
 
 #[test]
 fn the_blocking_driver_runs_the_same_session() {
-    use ergo_softhand::BlockingDriver;
     let bus = Bus::new();
     let master = Master::new(HandConfig::default()).expect("config");
-    let mut driver = BlockingDriver::new(bus.port(), master);
+    let mut driver = Driver::new(bus.port(), master);
     let mut hand = SimHand::new(bus.port(), HandParams::default());
     let mut status = None;
     for ms in 0..3000u64 {
         // Receive exactly what is waiting, so the blocking receive never waits.
         while driver.can().pending() > 0 {
-            driver.receive(ms * 1000).expect("no overrun");
+            driver.receive_blocking(ms * 1000).expect("no overrun");
         }
-        let s = driver.cycle(ms * 1000, Command::Close(15_000));
+        let s = driver.cycle_blocking(ms * 1000, Command::Close(15_000));
         hand.step(ms * 1000);
         if s.grasp == GraspState::Closed {
             status = Some(s);
@@ -372,7 +371,7 @@ fn an_sdo_abort_stops_the_configuration() {
         ..HandParams::default()
     };
     let mut rig = Rig {
-        driver: NbDriver::new(bus.port(), master),
+        driver: Driver::new(bus.port(), master),
         hand: SimHand::new(bus.port(), params),
         now_us: 0,
     };

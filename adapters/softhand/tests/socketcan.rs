@@ -5,7 +5,7 @@
 #![cfg(feature = "socketcan")]
 
 use ergo_softhand::socketcan::{OpenError, open};
-use ergo_softhand::{Command, HandConfig, Master, NbDriver};
+use ergo_softhand::{Command, Driver, HandConfig, Master};
 
 #[test]
 fn the_master_runs_on_vcan0_or_skips() {
@@ -17,7 +17,7 @@ fn the_master_runs_on_vcan0_or_skips() {
         }
         Err(e) => panic!("{e}"),
     };
-    let mut driver = NbDriver::new(socket, Master::new(HandConfig::default()).expect("config"));
+    let mut driver = Driver::new(socket, Master::new(HandConfig::default()).expect("config"));
     for ms in 0..10u64 {
         let _ = driver.cycle(ms * 1000, Command::Open);
     }

@@ -331,9 +331,73 @@ pub enum Response {
     },
 }
 
+/// The four frame shapes both directions share; only the command bytes of
+/// the expedited initiate and of the bare (object-only) frame differ.
+#[derive(Clone, Copy)]
+enum Shape {
+    Expedited(Object, Value),
+    Bare(Object),
+    Abort(Object, AbortCode),
+    Other(u8, Object, [u8; 4]),
+}
+
+/// The command bytes of one direction.
+#[derive(Clone, Copy)]
+struct Dialect {
+    /// Command class of the expedited initiate (`ccs`/`scs` in bits 5–7).
+    expedited: u8,
+    /// The command byte of the frame that carries only the object.
+    bare: u8,
+}
+
+/// Client to server: expedited download (0x2_), upload request (0x40).
+const REQUEST: Dialect = Dialect {
+    expedited: 0x20,
+    bare: 0x40,
+};
+/// Server to client: expedited upload response (0x4_), download ack (0x60).
+const RESPONSE: Dialect = Dialect {
+    expedited: 0x40,
+    bare: 0x60,
+};
 const ABORT: u8 = 0x80;
-const UPLOAD_REQUEST: u8 = 0x40;
-const DOWNLOAD_ACK: u8 = 0x60;
+
+impl Shape {
+    fn parse(data: &[u8], d: Dialect) -> Result<Self> {
+        let p = Packet::new_checked(data)?;
+        let (command, object, data) = (p.command(), p.object(), p.data());
+        Ok(if let Some(value) = expedited(command, d.expedited, data) {
+            Self::Expedited(object, value)
+        } else if command == d.bare {
+            Self::Bare(object)
+        } else if command == ABORT {
+            Self::Abort(object, p.data_u32().into())
+        } else {
+            Self::Other(command, object, data)
+        })
+    }
+
+    fn emit(self, buf: &mut [u8], d: Dialect) -> Result<usize> {
+        let (command, object, data) = match self {
+            Self::Expedited(o, v) => (expedited_command(d.expedited, &v), o, v.bytes),
+            Self::Bare(o) => (d.bare, o, [0; 4]),
+            Self::Abort(o, code) => (ABORT, o, u32::from(code).to_le_bytes()),
+            Self::Other(c, o, data) => (c, o, data),
+        };
+        need(buf, LEN)?;
+        let mut p = Packet::new_unchecked(&mut buf[..LEN]);
+        p.set_command(command);
+        p.set_object(object);
+        p.set_data(data);
+        Ok(LEN)
+    }
+
+    const fn object(self) -> Object {
+        match self {
+            Self::Expedited(o, _) | Self::Bare(o) | Self::Abort(o, _) | Self::Other(_, o, _) => o,
+        }
+    }
+}
 
 /// Decodes an expedited initiate of command class `class` (0x20 download
 /// request, 0x40 upload response): `e = 1`, with `s = 1` giving `n`.
@@ -354,51 +418,41 @@ fn expedited_command(class: u8, value: &Value) -> u8 {
     class | ((4 - value.len()) << 2) | 0x03
 }
 
-/// Writes `[command, object, data]` into `buf`.
-fn emit_frame(buf: &mut [u8], command: u8, object: Object, data: [u8; 4]) -> Result<usize> {
-    need(buf, LEN)?;
-    let mut p = Packet::new_unchecked(&mut buf[..LEN]);
-    p.set_command(command);
-    p.set_object(object);
-    p.set_data(data);
-    Ok(LEN)
-}
-
 impl Request {
+    const fn shape(self) -> Shape {
+        match self {
+            Self::Download { object, value } => Shape::Expedited(object, value),
+            Self::Upload { object } => Shape::Bare(object),
+            Self::Abort { object, code } => Shape::Abort(object, code),
+            Self::Other {
+                command,
+                object,
+                data,
+            } => Shape::Other(command, object, data),
+        }
+    }
+
     /// Parses a client-to-server SDO frame.
     ///
     /// # Errors
     /// [`Error::BadLength`] unless the frame has eight bytes.
     pub fn parse(data: &[u8]) -> Result<Self> {
-        let p = Packet::new_checked(data)?;
-        let (command, object, data) = (p.command(), p.object(), p.data());
-        Ok(if let Some(value) = expedited(command, 0x20, data) {
-            Self::Download { object, value }
-        } else if command == UPLOAD_REQUEST {
-            Self::Upload { object }
-        } else if command == ABORT {
-            Self::Abort {
-                object,
-                code: p.data_u32().into(),
-            }
-        } else {
-            Self::Other {
+        Ok(match Shape::parse(data, REQUEST)? {
+            Shape::Expedited(object, value) => Self::Download { object, value },
+            Shape::Bare(object) => Self::Upload { object },
+            Shape::Abort(object, code) => Self::Abort { object, code },
+            Shape::Other(command, object, data) => Self::Other {
                 command,
                 object,
                 data,
-            }
+            },
         })
     }
 
     /// The object the request addresses.
     #[must_use]
     pub const fn object(&self) -> Object {
-        match *self {
-            Self::Download { object, .. }
-            | Self::Upload { object }
-            | Self::Abort { object, .. }
-            | Self::Other { object, .. } => object,
-        }
+        self.shape().object()
     }
 
     /// The bytes `emit` writes: always eight.
@@ -412,58 +466,45 @@ impl Request {
     /// # Errors
     /// [`Error::BufferTooSmall`] if `buf` is shorter than eight bytes.
     pub fn emit(&self, buf: &mut [u8]) -> Result<usize> {
-        match *self {
-            Self::Download { object, value } => {
-                emit_frame(buf, expedited_command(0x20, &value), object, value.bytes)
-            }
-            Self::Upload { object } => emit_frame(buf, UPLOAD_REQUEST, object, [0; 4]),
-            Self::Abort { object, code } => {
-                emit_frame(buf, ABORT, object, u32::from(code).to_le_bytes())
-            }
-            Self::Other {
-                command,
-                object,
-                data,
-            } => emit_frame(buf, command, object, data),
-        }
+        self.shape().emit(buf, REQUEST)
     }
 }
 
 impl Response {
+    const fn shape(self) -> Shape {
+        match self {
+            Self::Upload { object, value } => Shape::Expedited(object, value),
+            Self::DownloadAck { object } => Shape::Bare(object),
+            Self::Abort { object, code } => Shape::Abort(object, code),
+            Self::Other {
+                command,
+                object,
+                data,
+            } => Shape::Other(command, object, data),
+        }
+    }
+
     /// Parses a server-to-client SDO frame.
     ///
     /// # Errors
     /// [`Error::BadLength`] unless the frame has eight bytes.
     pub fn parse(data: &[u8]) -> Result<Self> {
-        let p = Packet::new_checked(data)?;
-        let (command, object, data) = (p.command(), p.object(), p.data());
-        Ok(if let Some(value) = expedited(command, 0x40, data) {
-            Self::Upload { object, value }
-        } else if command == DOWNLOAD_ACK {
-            Self::DownloadAck { object }
-        } else if command == ABORT {
-            Self::Abort {
-                object,
-                code: p.data_u32().into(),
-            }
-        } else {
-            Self::Other {
+        Ok(match Shape::parse(data, RESPONSE)? {
+            Shape::Expedited(object, value) => Self::Upload { object, value },
+            Shape::Bare(object) => Self::DownloadAck { object },
+            Shape::Abort(object, code) => Self::Abort { object, code },
+            Shape::Other(command, object, data) => Self::Other {
                 command,
                 object,
                 data,
-            }
+            },
         })
     }
 
     /// The object the response is about.
     #[must_use]
     pub const fn object(&self) -> Object {
-        match *self {
-            Self::DownloadAck { object }
-            | Self::Upload { object, .. }
-            | Self::Abort { object, .. }
-            | Self::Other { object, .. } => object,
-        }
+        self.shape().object()
     }
 
     /// The bytes `emit` writes: always eight.
@@ -477,20 +518,7 @@ impl Response {
     /// # Errors
     /// [`Error::BufferTooSmall`] if `buf` is shorter than eight bytes.
     pub fn emit(&self, buf: &mut [u8]) -> Result<usize> {
-        match *self {
-            Self::DownloadAck { object } => emit_frame(buf, DOWNLOAD_ACK, object, [0; 4]),
-            Self::Upload { object, value } => {
-                emit_frame(buf, expedited_command(0x40, &value), object, value.bytes)
-            }
-            Self::Abort { object, code } => {
-                emit_frame(buf, ABORT, object, u32::from(code).to_le_bytes())
-            }
-            Self::Other {
-                command,
-                object,
-                data,
-            } => emit_frame(buf, command, object, data),
-        }
+        self.shape().emit(buf, RESPONSE)
     }
 }
 
