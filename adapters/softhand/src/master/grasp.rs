@@ -111,7 +111,7 @@ impl Grasp {
             Command::Open => {
                 // A squeezing target lies beyond the fingers: open from
                 // where they are.
-                self.target = (self.target.min(position) - step).max(0);
+                self.target = self.target.min(position).saturating_sub(step).max(0);
                 self.state = if self.target == 0 && position <= cfg.tolerance_ticks {
                     GraspState::Open
                 } else {
@@ -151,7 +151,9 @@ impl Grasp {
             }
             GraspState::Closing if fire => {
                 self.contact = position;
-                self.target = (position + cfg.squeeze_ticks).min(cfg.closure_max);
+                self.target = position
+                    .saturating_add(cfg.squeeze_ticks)
+                    .clamp(0, cfg.closure_max);
                 self.state = GraspState::Holding;
                 self.past = 0;
             }
@@ -162,7 +164,9 @@ impl Grasp {
                 } else {
                     (self.target - step).max(goal)
                 };
-                if self.target == goal && (position - goal).abs() <= cfg.tolerance_ticks {
+                if self.target == goal
+                    && position.abs_diff(goal) <= cfg.tolerance_ticks.unsigned_abs()
+                {
                     self.state = GraspState::Closed;
                 }
             }
@@ -229,6 +233,21 @@ mod test {
         let mut g = Grasp::at(0);
         assert_eq!(g.update(Command::Close(-50), 0, 0, &cfg), 0);
         assert_eq!(g.state(), GraspState::Closed);
+    }
+
+    #[test]
+    fn any_measured_position_is_safe() {
+        // Found by the fuzzer: wire positions at the ends of i32 overflowed.
+        let cfg = HandConfig::default();
+        for p in [i32::MIN, -1, 19_001, i32::MAX] {
+            let mut g = Grasp::at(0);
+            for command in [Command::Close(19_000), Command::Open, Command::Disable] {
+                for current in [0, 1000, i32::MAX, i32::MIN] {
+                    let t = g.update(command, p, current, &cfg);
+                    assert!((0..=cfg.closure_max).contains(&t), "{p} {command:?} {t}");
+                }
+            }
+        }
     }
 
     #[test]
