@@ -310,8 +310,10 @@ impl Master {
         }
     }
 
+    /// The feedback's current in mA, saturating for absurd rated currents.
     fn current_ma(&self, fb: &Feedback) -> i32 {
-        (i64::from(fb.current_permille) * i64::from(self.rated_ma) / 1000) as i32
+        let ma = i64::from(fb.current_permille) * i64::from(self.rated_ma) / 1000;
+        ma.clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32
     }
 
     fn enter(&mut self, phase: Phase, now_us: u64) {
