@@ -1,0 +1,183 @@
+//! On-wire enumeration codes of Sunrise FRI (fact sheet `fri.md` §2.1) as Rust
+//! enums. Every enum keeps a value it does not know as `Unknown(raw)`, so a
+//! newer controller's code is carried through instead of failing the parse.
+
+use crate::proto;
+
+/// Declares an enum with an `Unknown(raw)` variant and the conversions to and
+/// from the raw `i32` and from micropb's open enum type.
+macro_rules! enum_with_unknown {
+    (
+        $(#[$attr:meta])*
+        $name:ident($proto:ty) {
+            $( $(#[$vattr:meta])* $variant:ident = $value:expr ),+ $(,)?
+        }
+    ) => {
+        $(#[$attr])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum $name {
+            $( $(#[$vattr])* $variant, )+
+            /// A code this crate does not know, kept as received.
+            Unknown(i32),
+        }
+
+        impl From<i32> for $name {
+            fn from(raw: i32) -> Self {
+                match raw {
+                    $( $value => Self::$variant, )+
+                    other => Self::Unknown(other),
+                }
+            }
+        }
+
+        impl From<$name> for i32 {
+            fn from(code: $name) -> Self {
+                match code {
+                    $( $name::$variant => $value, )+
+                    $name::Unknown(raw) => raw,
+                }
+            }
+        }
+
+        impl From<$proto> for $name {
+            fn from(code: $proto) -> Self {
+                Self::from(code.0)
+            }
+        }
+
+        impl From<$name> for $proto {
+            fn from(code: $name) -> Self {
+                <$proto>::from(i32::from(code))
+            }
+        }
+    };
+}
+
+enum_with_unknown! {
+    /// `FRISessionState`: where the controller's FRI session is.
+    SessionState(proto::FRISessionState) {
+        /// No session; the client sends nothing.
+        Idle = 0,
+        /// Session open, connection quality insufficient.
+        MonitoringWait = 1,
+        /// Real-time exchange; quality good enough for command mode.
+        MonitoringReady = 2,
+        /// An overlay motion is queued; the client must mirror the interpolator.
+        CommandingWait = 3,
+        /// The controller applies the client's command.
+        CommandingActive = 4,
+    }
+}
+
+enum_with_unknown! {
+    /// `FRIConnectionQuality`, as computed by the controller.
+    Quality(proto::FRIConnectionQuality) {
+        /// Poor.
+        Poor = 0,
+        /// Fair: insufficient for command mode.
+        Fair = 1,
+        /// Good: sufficient for command mode.
+        Good = 2,
+        /// Excellent.
+        Excellent = 3,
+    }
+}
+
+enum_with_unknown! {
+    /// `SafetyState` of the robot.
+    SafetyState(proto::SafetyState) {
+        /// Normal operation.
+        NormalOperation = 0,
+        /// STOP 0 or STOP 1.
+        StopLevel0 = 1,
+        /// STOP 1 on path.
+        StopLevel1 = 2,
+        /// STOP 2.
+        StopLevel2 = 3,
+    }
+}
+
+enum_with_unknown! {
+    /// `OperationMode` of the controller.
+    OperationMode(proto::OperationMode) {
+        /// T1.
+        Test1 = 0,
+        /// T2.
+        Test2 = 1,
+        /// AUT.
+        Automatic = 2,
+    }
+}
+
+enum_with_unknown! {
+    /// `DriveState` of one joint.
+    DriveState(proto::DriveState) {
+        /// Drive off.
+        Off = 0,
+        /// Switching on or off.
+        Transitioning = 1,
+        /// Drive active.
+        Active = 2,
+    }
+}
+
+enum_with_unknown! {
+    /// `ControlMode` of the robot application.
+    ControlMode(proto::ControlMode) {
+        /// Position control.
+        Position = 0,
+        /// Cartesian impedance control.
+        CartesianImpedance = 1,
+        /// Joint impedance control.
+        JointImpedance = 2,
+        /// No control mode.
+        NoControl = 3,
+    }
+}
+
+enum_with_unknown! {
+    /// `ClientCommandMode`: what the overlay expects from the client.
+    ClientCommandMode(proto::ClientCommandMode) {
+        /// No command.
+        NoCommand = 0,
+        /// Joint position (`POSITION` in 1.x).
+        JointPosition = 1,
+        /// Joint position plus a Cartesian wrench.
+        Wrench = 2,
+        /// Joint position plus joint torque.
+        Torque = 3,
+        /// Cartesian pose (2.5 and later).
+        CartesianPose = 4,
+    }
+}
+
+enum_with_unknown! {
+    /// `OverlayType` of the running motion.
+    OverlayType(proto::OverlayType) {
+        /// No overlay.
+        NoOverlay = 0,
+        /// Joint overlay.
+        Joint = 1,
+        /// Cartesian overlay.
+        Cartesian = 2,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn known_and_unknown_codes_round_trip() {
+        for raw in -2..8 {
+            assert_eq!(i32::from(SessionState::from(raw)), raw);
+            assert_eq!(i32::from(ClientCommandMode::from(raw)), raw);
+        }
+        assert_eq!(SessionState::from(4), SessionState::CommandingActive);
+        assert_eq!(Quality::from(9), Quality::Unknown(9));
+        assert_eq!(
+            ClientCommandMode::from(proto::ClientCommandMode::Torque),
+            ClientCommandMode::Torque
+        );
+    }
+}
