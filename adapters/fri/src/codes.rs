@@ -5,11 +5,11 @@
 use crate::proto;
 
 /// Declares an enum with an `Unknown(raw)` variant and the conversions to and
-/// from the raw `i32` and from micropb's open enum type.
+/// from the raw integer type `$raw`.
 macro_rules! enum_with_unknown {
     (
         $(#[$attr:meta])*
-        $name:ident($proto:ty) {
+        $name:ident: $raw:ty {
             $( $(#[$vattr:meta])* $variant:ident = $value:expr ),+ $(,)?
         }
     ) => {
@@ -18,11 +18,11 @@ macro_rules! enum_with_unknown {
         pub enum $name {
             $( $(#[$vattr])* $variant, )+
             /// A code this crate does not know, kept as received.
-            Unknown(i32),
+            Unknown($raw),
         }
 
-        impl From<i32> for $name {
-            fn from(raw: i32) -> Self {
+        impl From<$raw> for $name {
+            fn from(raw: $raw) -> Self {
                 match raw {
                     $( $value => Self::$variant, )+
                     other => Self::Unknown(other),
@@ -30,7 +30,7 @@ macro_rules! enum_with_unknown {
             }
         }
 
-        impl From<$name> for i32 {
+        impl From<$name> for $raw {
             fn from(code: $name) -> Self {
                 match code {
                     $( $name::$variant => $value, )+
@@ -38,7 +38,13 @@ macro_rules! enum_with_unknown {
                 }
             }
         }
+    };
+}
+pub(crate) use enum_with_unknown;
 
+/// Conversions between a Sunrise code enum and micropb's open enum type.
+macro_rules! proto_code {
+    ($name:ident, $proto:ty) => {
         impl From<$proto> for $name {
             fn from(code: $proto) -> Self {
                 Self::from(code.0)
@@ -55,7 +61,7 @@ macro_rules! enum_with_unknown {
 
 enum_with_unknown! {
     /// `FRISessionState`: where the controller's FRI session is.
-    SessionState(proto::FRISessionState) {
+    SessionState: i32 {
         /// No session; the client sends nothing.
         Idle = 0,
         /// Session open, connection quality insufficient.
@@ -69,9 +75,16 @@ enum_with_unknown! {
     }
 }
 
+impl Quality {
+    /// Whether the quality suffices for command mode (GOOD or EXCELLENT).
+    pub fn allows_commanding(self) -> bool {
+        matches!(self, Self::Good | Self::Excellent)
+    }
+}
+
 enum_with_unknown! {
     /// `FRIConnectionQuality`, as computed by the controller.
-    Quality(proto::FRIConnectionQuality) {
+    Quality: i32 {
         /// Poor.
         Poor = 0,
         /// Fair: insufficient for command mode.
@@ -85,7 +98,7 @@ enum_with_unknown! {
 
 enum_with_unknown! {
     /// `SafetyState` of the robot.
-    SafetyState(proto::SafetyState) {
+    SafetyState: i32 {
         /// Normal operation.
         NormalOperation = 0,
         /// STOP 0 or STOP 1.
@@ -99,7 +112,7 @@ enum_with_unknown! {
 
 enum_with_unknown! {
     /// `OperationMode` of the controller.
-    OperationMode(proto::OperationMode) {
+    OperationMode: i32 {
         /// T1.
         Test1 = 0,
         /// T2.
@@ -111,7 +124,7 @@ enum_with_unknown! {
 
 enum_with_unknown! {
     /// `DriveState` of one joint.
-    DriveState(proto::DriveState) {
+    DriveState: i32 {
         /// Drive off.
         Off = 0,
         /// Switching on or off.
@@ -123,7 +136,7 @@ enum_with_unknown! {
 
 enum_with_unknown! {
     /// `ControlMode` of the robot application.
-    ControlMode(proto::ControlMode) {
+    ControlMode: i32 {
         /// Position control.
         Position = 0,
         /// Cartesian impedance control.
@@ -137,7 +150,7 @@ enum_with_unknown! {
 
 enum_with_unknown! {
     /// `ClientCommandMode`: what the overlay expects from the client.
-    ClientCommandMode(proto::ClientCommandMode) {
+    ClientCommandMode: i32 {
         /// No command.
         NoCommand = 0,
         /// Joint position (`POSITION` in 1.x).
@@ -153,7 +166,7 @@ enum_with_unknown! {
 
 enum_with_unknown! {
     /// `OverlayType` of the running motion.
-    OverlayType(proto::OverlayType) {
+    OverlayType: i32 {
         /// No overlay.
         NoOverlay = 0,
         /// Joint overlay.
@@ -162,6 +175,15 @@ enum_with_unknown! {
         Cartesian = 2,
     }
 }
+
+proto_code!(SessionState, proto::FRISessionState);
+proto_code!(Quality, proto::FRIConnectionQuality);
+proto_code!(SafetyState, proto::SafetyState);
+proto_code!(OperationMode, proto::OperationMode);
+proto_code!(DriveState, proto::DriveState);
+proto_code!(ControlMode, proto::ControlMode);
+proto_code!(ClientCommandMode, proto::ClientCommandMode);
+proto_code!(OverlayType, proto::OverlayType);
 
 #[cfg(test)]
 mod tests {

@@ -28,6 +28,7 @@ pub mod codes;
 mod crc;
 pub mod error;
 pub mod frame;
+pub mod krc;
 pub mod sunrise;
 
 pub use codes::*;
