@@ -14,7 +14,7 @@ macro_rules! enum_with_unknown {
         }
     ) => {
         $(#[$attr])*
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
         pub enum $name {
             $( $(#[$vattr])* $variant, )+
             /// A code this crate does not know, kept as received.
@@ -63,6 +63,7 @@ enum_with_unknown! {
     /// `FRISessionState`: where the controller's FRI session is.
     SessionState: i32 {
         /// No session; the client sends nothing.
+        #[default]
         Idle = 0,
         /// Session open, connection quality insufficient.
         MonitoringWait = 1,
@@ -86,6 +87,7 @@ enum_with_unknown! {
     /// `FRIConnectionQuality`, as computed by the controller.
     Quality: i32 {
         /// Poor.
+        #[default]
         Poor = 0,
         /// Fair: insufficient for command mode.
         Fair = 1,
@@ -100,6 +102,7 @@ enum_with_unknown! {
     /// `SafetyState` of the robot.
     SafetyState: i32 {
         /// Normal operation.
+        #[default]
         NormalOperation = 0,
         /// STOP 0 or STOP 1.
         StopLevel0 = 1,
@@ -114,6 +117,7 @@ enum_with_unknown! {
     /// `OperationMode` of the controller.
     OperationMode: i32 {
         /// T1.
+        #[default]
         Test1 = 0,
         /// T2.
         Test2 = 1,
@@ -126,6 +130,7 @@ enum_with_unknown! {
     /// `DriveState` of one joint.
     DriveState: i32 {
         /// Drive off.
+        #[default]
         Off = 0,
         /// Switching on or off.
         Transitioning = 1,
@@ -138,6 +143,7 @@ enum_with_unknown! {
     /// `ControlMode` of the robot application.
     ControlMode: i32 {
         /// Position control.
+        #[default]
         Position = 0,
         /// Cartesian impedance control.
         CartesianImpedance = 1,
@@ -152,6 +158,7 @@ enum_with_unknown! {
     /// `ClientCommandMode`: what the overlay expects from the client.
     ClientCommandMode: i32 {
         /// No command.
+        #[default]
         NoCommand = 0,
         /// Joint position (`POSITION` in 1.x).
         JointPosition = 1,
@@ -168,6 +175,7 @@ enum_with_unknown! {
     /// `OverlayType` of the running motion.
     OverlayType: i32 {
         /// No overlay.
+        #[default]
         NoOverlay = 0,
         /// Joint overlay.
         Joint = 1,

@@ -47,6 +47,7 @@ enum_with_unknown! {
     /// `tFriIntfState.state`.
     KrcState: u16 {
         /// FRI off.
+        #[default]
         Off = 0,
         /// Monitor mode.
         Monitor = 1,
@@ -59,6 +60,7 @@ enum_with_unknown! {
     /// `tFriIntfState.quality`.
     KrcQuality: u16 {
         /// Unacceptable.
+        #[default]
         Unacceptable = 0,
         /// Bad.
         Bad = 1,
@@ -73,6 +75,7 @@ enum_with_unknown! {
     /// `tFriRobotState.control`.
     KrcControl: u16 {
         /// Other.
+        #[default]
         Other = 0,
         /// Joint position control.
         Position = 1,
@@ -379,24 +382,6 @@ pub struct MsrRepr {
     pub jacobian: [[f32; 7]; 6],
     /// Mass matrix, 7×7.
     pub mass_matrix: [[f32; 7]; 7],
-}
-
-impl Default for KrcState {
-    fn default() -> Self {
-        Self::Off
-    }
-}
-
-impl Default for KrcQuality {
-    fn default() -> Self {
-        Self::Unacceptable
-    }
-}
-
-impl Default for KrcControl {
-    fn default() -> Self {
-        Self::Other
-    }
 }
 
 impl MsrRepr {

@@ -112,7 +112,8 @@ fn handshake_mirrors_commanded_plus_offset() {
     let c = CmdRepr::mirror(&m, 7);
     assert_eq!((c.header.send_seq, c.header.refl_seq), (7, 65535));
     for i in 0..7 {
-        assert_eq!(c.jnt_pos[i], m.cmd_jnt_pos[i] + m.cmd_jnt_pos_fri_offset[i]);
+        let expected = m.cmd_jnt_pos[i] + m.cmd_jnt_pos_fri_offset[i];
+        assert_eq!(c.jnt_pos[i].to_bits(), expected.to_bits());
     }
 }
 
