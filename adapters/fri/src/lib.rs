@@ -24,15 +24,23 @@ pub mod proto {
     include!(concat!(env!("OUT_DIR"), "/fri.rs"));
 }
 
+pub mod client;
 pub mod codes;
 mod crc;
 pub mod error;
 pub mod frame;
 pub mod krc;
+pub mod session;
 pub mod sunrise;
+#[cfg(feature = "std")]
+pub mod udp;
 
+pub use client::{Client, Cycle, Datagram, Transport};
 pub use codes::*;
 pub use crc::crc32;
 pub use error::{Error, Result};
 pub use frame::{Frame, Version};
+pub use session::{
+    Action, CommandMode, Config, Counters, HoldReason, Outcome, Session, Setpoint, SilentReason,
+};
 pub use sunrise::{COMMAND_ID, Command, JOINTS, Joints, MONITORING_ID, Monitoring, Wrench};

@@ -19,7 +19,10 @@
 
 use micropb::{MessageDecode, MessageEncode, PbDecoder, PbEncoder};
 
-use crate::codes::{ClientCommandMode, DriveState, Quality, SessionState};
+use crate::codes::{
+    ClientCommandMode, ControlMode, DriveState, OperationMode, OverlayType, Quality, SafetyState,
+    SessionState,
+};
 use crate::error::{Error, FieldName, Result};
 use crate::frame::{self, Version};
 use crate::proto;
@@ -140,6 +143,116 @@ pub struct Monitoring {
 }
 
 impl Monitoring {
+    /// A monitoring message with [`MONITORING_ID`] and the controller's
+    /// counters, nothing else (add the rest with the setters or through
+    /// `msg`).
+    pub fn new(sequence_counter: u32, reflected_sequence_counter: u32) -> Self {
+        let mut msg = proto::FRIMonitoringMessage::default();
+        msg.set_header(
+            proto::MessageHeader::default()
+                .init_messageIdentifier(MONITORING_ID)
+                .init_sequenceCounter(sequence_counter)
+                .init_reflectedSequenceCounter(reflected_sequence_counter),
+        );
+        Self { msg }
+    }
+
+    /// Sets `connectionInfo`.
+    pub fn set_connection(
+        &mut self,
+        state: SessionState,
+        quality: Quality,
+        send_period_ms: u32,
+        receive_multiplier: u32,
+    ) -> &mut Self {
+        self.msg.set_connectionInfo(
+            proto::ConnectionInfo::default()
+                .init_sessionState(state.into())
+                .init_quality(quality.into())
+                .init_sendPeriod(send_period_ms)
+                .init_receiveMultiplier(receive_multiplier),
+        );
+        self
+    }
+
+    /// Sets `ipoData`: the interpolator position (if any), command mode and
+    /// overlay type.
+    pub fn set_ipo(
+        &mut self,
+        position: Option<&Joints>,
+        mode: ClientCommandMode,
+        overlay: OverlayType,
+    ) -> &mut Self {
+        let mut ipo = proto::MessageIpoData::default()
+            .init_clientCommandMode(mode.into())
+            .init_overlayType(overlay.into());
+        if let Some(q) = position {
+            ipo.set_jointPosition(joint_values(q));
+        }
+        self.msg.set_ipoData(ipo);
+        self
+    }
+
+    fn monitor_data(&mut self) -> &mut proto::MessageMonitorData {
+        if self.msg.monitorData().is_none() {
+            self.msg
+                .set_monitorData(proto::MessageMonitorData::default());
+        }
+        &mut self.msg.monitorData
+    }
+
+    /// Sets the measured joint positions and torques, the commanded torques
+    /// and the external torques of `monitorData`.
+    pub fn set_joint_state(
+        &mut self,
+        measured: &Joints,
+        torque: &Joints,
+        commanded_torque: &Joints,
+        external: &Joints,
+    ) -> &mut Self {
+        let d = self.monitor_data();
+        d.set_measuredJointPosition(joint_values(measured));
+        d.set_measuredTorque(joint_values(torque));
+        d.set_commandedTorque(joint_values(commanded_torque));
+        d.set_externalTorque(joint_values(external));
+        self
+    }
+
+    /// Sets `monitorData.commandedJointPosition` (1.x only).
+    pub fn set_commanded_joint_position(&mut self, q: &Joints) -> &mut Self {
+        self.monitor_data()
+            .set_commandedJointPosition(joint_values(q));
+        self
+    }
+
+    /// Sets `monitorData.timestamp` (Unix time, UTC).
+    pub fn set_timestamp(&mut self, sec: u32, nanosec: u32) -> &mut Self {
+        self.monitor_data().set_timestamp(
+            proto::TimeStamp::default()
+                .init_sec(sec)
+                .init_nanosec(nanosec),
+        );
+        self
+    }
+
+    /// Sets `robotInfo`: 7 joints, all drives in `drives`.
+    pub fn set_robot(
+        &mut self,
+        drives: DriveState,
+        safety: SafetyState,
+        operation: OperationMode,
+        control: ControlMode,
+    ) -> &mut Self {
+        let mut r = proto::RobotInfo::default()
+            .init_numberOfJoints(JOINTS as i32)
+            .init_safetyState(safety.into())
+            .init_operationMode(operation.into())
+            .init_controlMode(control.into());
+        r.driveState = heapless::Vec::from_array([drives.into(); JOINTS]);
+        self.msg.set_robotInfo(r);
+        self
+    }
+
     /// Decodes and validates a datagram of `version`.
     pub fn parse(version: Version, datagram: &[u8]) -> Result<Self> {
         let mut m = Self::default();
