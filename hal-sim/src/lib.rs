@@ -3,3 +3,5 @@
 //! behind the `embedded-can` traits), so the real adapter or the real device
 //! can replace either side, and each injects faults for tests.
 #![forbid(unsafe_code)]
+
+pub mod lbr;

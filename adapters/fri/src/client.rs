@@ -5,8 +5,9 @@
 //! One [`Client::cycle`] waits for a monitoring datagram (ignoring and
 //! counting datagrams from other addresses, at most [`MAX_FOREIGN`] per
 //! cycle), then takes every datagram already queued behind it, keeping only
-//! the newest (the older ones are stale: counted, never answered; at most
-//! [`MAX_DRAIN`] per cycle), hands it to the session and sends the reply.
+//! the newest (the older ones are stale: counted, never answered; byte-equal
+//! copies count as duplicates; at most [`MAX_DRAIN`] per cycle), hands it to
+//! the session and sends the reply.
 //! Every loop is bounded; nothing allocates.
 
 use crate::frame::MAX_DATAGRAM_LEN;
@@ -108,6 +109,9 @@ impl<T: Transport> Client<T> {
             match self.transport.try_recv(&mut self.rx[next])? {
                 None => break,
                 Some(d) if !d.from_controller => self.session.counters_mut().foreign += 1,
+                Some(d) if self.rx[next][..d.len] == self.rx[current][..len] => {
+                    self.session.counters_mut().duplicates += 1;
+                }
                 Some(d) => {
                     self.session.counters_mut().stale += 1;
                     current = next;

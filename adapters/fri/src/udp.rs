@@ -43,6 +43,21 @@ impl UdpTransport {
         })
     }
 
+    /// Uses an already bound socket (so its address can be given to the
+    /// controller before the transport exists).
+    pub fn from_socket(
+        socket: UdpSocket,
+        controller: SocketAddr,
+        timeout: Option<Duration>,
+    ) -> std::io::Result<Self> {
+        socket.set_read_timeout(timeout)?;
+        Ok(Self {
+            socket,
+            controller,
+            nonblocking: false,
+        })
+    }
+
     /// The bound local address.
     pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
         self.socket.local_addr()

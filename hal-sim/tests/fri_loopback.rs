@@ -1,0 +1,213 @@
+//! ergo-fri's client against the simulated LBR controller over real UDP on
+//! 127.0.0.1: a whole session with a sine overlay, then the same under
+//! faults. Periods of 4-5 ms keep the tests robust on a loaded machine; no
+//! timing is asserted.
+
+mod common;
+
+use common::{AMPLITUDE, in_order, run};
+use ergo_fri::{ClientCommandMode, CommandMode, SessionState as S, Version};
+use ergo_hal_sim::lbr::{Faults, Overlay, Report};
+
+const FULL: [S; 6] = [
+    S::MonitoringWait,
+    S::MonitoringReady,
+    S::CommandingWait,
+    S::CommandingActive,
+    S::MonitoringReady,
+    S::Idle,
+];
+
+fn overlay(start: u64, end: u64, mode: ClientCommandMode) -> Vec<Overlay> {
+    vec![Overlay { start, end, mode }]
+}
+
+/// Positions the client sent in COMMANDING_ACTIVE replies, with the
+/// sequence each reflects.
+fn active_commands(report: &Report) -> Vec<(u32, ergo_fri::Joints)> {
+    report
+        .replies
+        .iter()
+        .filter(|r| r.state == S::CommandingActive)
+        .filter_map(|r| Some((r.reflected, r.position?)))
+        .collect()
+}
+
+/// No fresh set-point from stale data: every ACTIVE reply whose position
+/// differs from the previous reply's answers a message whose predecessor
+/// reached the client intact and before it. And no step exceeds the limit.
+fn assert_never_commanded_from_stale(report: &Report, max_step: f64) {
+    let first = report.cycles[0].sequence;
+    let delivered = |s: u32| {
+        report
+            .cycles
+            .get(s.wrapping_sub(first) as usize)
+            .and_then(|c| c.delivered)
+    };
+    let mut previous: Option<ergo_fri::Joints> = None;
+    let mut moved = 0;
+    for r in &report.replies {
+        let Some(q) = r.position else { continue };
+        if let Some(p) = previous {
+            for i in 0..7 {
+                assert!(
+                    (q[i] - p[i]).abs() <= max_step + 1e-12,
+                    "step {} on joint {i} at {}",
+                    q[i] - p[i],
+                    r.reflected
+                );
+            }
+            let changed = q.iter().zip(&p).any(|(a, b)| a.to_bits() != b.to_bits());
+            if changed && r.state == S::CommandingActive {
+                moved += 1;
+                let (this, before) = (
+                    delivered(r.reflected),
+                    delivered(r.reflected.wrapping_sub(1)),
+                );
+                assert!(
+                    matches!((before, this), (Some(b), Some(t)) if b < t),
+                    "sequence {} commanded although its predecessor was lost, corrupt or late ({before:?}, {this:?})",
+                    r.reflected
+                );
+            }
+        }
+        previous = Some(q);
+    }
+    assert!(moved > 0, "no fresh command at all");
+}
+
+#[test]
+fn whole_session_follows_sine_overlay_2_7() {
+    let (report, counters) = run(Version::V2_7, CommandMode::JointPosition, |c| {
+        c.send_period_ms = 4;
+        c.cycles = 700;
+        c.overlays = overlay(100, 600, ClientCommandMode::JointPosition);
+    });
+    let states = report.state_sequence();
+    assert!(in_order(&states, &FULL), "{states:?} {counters:?}");
+    let commands = active_commands(&report);
+    assert!(commands.len() > 300, "{} commands", commands.len());
+    // The robot followed the sine on joint 4: the sim commanded and measured
+    // excursions near the amplitude, and the first-order lag keeps the
+    // tracking error small (A·ω·τ ≈ 6 mrad for τ = 20 ms).
+    let start = report.cycles[0].ipo[3];
+    let active: Vec<_> = report
+        .cycles
+        .iter()
+        .filter(|c| c.state == S::CommandingActive)
+        .collect();
+    let peak = active
+        .iter()
+        .map(|c| (c.commanded[3] - start).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        peak > 0.9 * AMPLITUDE && peak <= AMPLITUDE + 1e-9,
+        "peak {peak}"
+    );
+    let worst = active
+        .iter()
+        .skip(20)
+        .map(|c| (c.commanded[3] - c.measured[3]).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 0.03, "tracking error {worst}");
+    // Other joints stayed put.
+    assert!(
+        active
+            .iter()
+            .all(|c| (c.commanded[0] - report.cycles[0].ipo[0]).abs() < 1e-12)
+    );
+    assert_eq!(counters.decode_errors, 0);
+    assert_eq!(report.bad_replies, 0);
+    assert!(counters.commands as usize >= commands.len());
+    assert_never_commanded_from_stale(&report, 85f64.to_radians() * 4e-3);
+}
+
+#[test]
+fn session_recovers_under_faults() {
+    let (report, counters) = run(Version::V2_7, CommandMode::JointPosition, |c| {
+        c.send_period_ms = 5;
+        c.cycles = 900;
+        c.overlays = overlay(100, 850, ClientCommandMode::JointPosition);
+        c.faults = Faults {
+            loss: 0.10,
+            corrupt: 0.02,
+            duplicate: 0.03,
+            reorder: 0.03,
+            jitter_us: 2000,
+            reply_loss: 0.0,
+            seed: 0x5eed,
+        };
+    });
+    let f = report.faults;
+    assert!(
+        f.lost > 40 && f.corrupted > 5 && f.duplicated > 5 && f.reordered > 5 && f.delayed > 400,
+        "{f:?}"
+    );
+    let states = report.state_sequence();
+    assert!(
+        in_order(&states, &[S::MonitoringWait, S::CommandingActive, S::Idle]),
+        "{states:?}"
+    );
+    assert_never_commanded_from_stale(&report, 85f64.to_radians() * 5e-3);
+    // Every event counted on the client side.
+    assert!(counters.missed > 40, "{counters:?}");
+    assert!(counters.hold_missed > 20, "{counters:?}");
+    assert!(
+        counters.decode_errors > 0 && counters.decode_errors <= 2 * f.corrupted,
+        "{counters:?}"
+    );
+    assert!(
+        counters.duplicates + counters.out_of_order + counters.stale > 0,
+        "{counters:?}"
+    );
+    // Recovery: most ACTIVE replies are fresh commands again.
+    let active = report
+        .replies
+        .iter()
+        .filter(|r| r.state == S::CommandingActive)
+        .count() as u64;
+    assert!(
+        counters.commands * 2 > active,
+        "{} commands of {active} ACTIVE replies",
+        counters.commands
+    );
+}
+
+#[test]
+fn variant_b_sessions_torque_and_wrench() {
+    for (version, mode, wire_mode) in [
+        (
+            Version::V2_5,
+            CommandMode::JointPositionTorque,
+            ClientCommandMode::Torque,
+        ),
+        (
+            Version::V1_14,
+            CommandMode::Wrench,
+            ClientCommandMode::Wrench,
+        ),
+    ] {
+        let (report, counters) = run(version, mode, |c| {
+            c.send_period_ms = 4;
+            c.cycles = 300;
+            c.overlays = overlay(60, 250, wire_mode);
+        });
+        let states = report.state_sequence();
+        assert!(in_order(&states, &FULL), "{version:?}: {states:?}");
+        let active: Vec<_> = report
+            .replies
+            .iter()
+            .filter(|r| r.state == S::CommandingActive)
+            .collect();
+        assert!(active.len() > 100, "{version:?}");
+        match mode {
+            CommandMode::JointPositionTorque => assert!(
+                active
+                    .iter()
+                    .all(|r| r.torque == Some([0.5; 7]) || r.torque == Some([0.0; 7]))
+            ),
+            _ => assert!(active.iter().all(|r| r.wrench.is_some())),
+        }
+        assert_eq!(counters.hold_mode, 0, "{version:?}");
+    }
+}
