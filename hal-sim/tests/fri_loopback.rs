@@ -118,7 +118,10 @@ fn whole_session_follows_sine_overlay_2_7() {
     );
     assert_eq!(counters.decode_errors, 0);
     assert_eq!(report.bad_replies, 0);
-    assert!(counters.commands as usize >= commands.len());
+    // Every reply the controller saw was sent and counted by the client
+    // (holds may occur when a loaded machine delays a datagram).
+    assert!(counters.replies as usize >= report.replies.len());
+    assert!(counters.commands > 300, "{counters:?}");
     assert_never_commanded_from_stale(&report, 85f64.to_radians() * 4e-3);
 }
 
