@@ -52,6 +52,9 @@ use ergo_fri::{
 
 /// Consecutive mirroring replies COMMANDING_WAIT needs before ACTIVE.
 pub const SYNC_CYCLES: u32 = 5;
+/// How close (rad) a mirrored position must be to the interpolator's: KRC
+/// FRI carries single-precision floats.
+pub const MIRROR_TOLERANCE: f64 = 1e-6;
 /// Cycles the quality is computed over.
 pub const QUALITY_WINDOW: usize = 100;
 /// IDLE cycles sent at the end of a run.
@@ -803,7 +806,7 @@ impl Controller {
                 let mirrors = position.is_some_and(|q| {
                     q.iter()
                         .zip(&self.config.start)
-                        .all(|(a, b)| (a - b).abs() < 1e-9)
+                        .all(|(a, b)| (a - b).abs() < MIRROR_TOLERANCE)
                 });
                 self.synced = if mirrors && needs_extra {
                     self.synced + 1

@@ -214,3 +214,86 @@ fn variant_b_sessions_torque_and_wrench() {
         assert_eq!(counters.hold_mode, 0, "{version:?}");
     }
 }
+
+#[test]
+fn foreign_datagrams_are_ignored_and_counted() {
+    let (report, counters) = run(Version::V2_7, CommandMode::JointPosition, |c| {
+        c.send_period_ms = 4;
+        c.cycles = 300;
+        c.overlays = overlay(60, 250, ClientCommandMode::JointPosition);
+        let client = c.client;
+        std::thread::spawn(move || {
+            // A well-formed monitoring message in COMMANDING_ACTIVE, from
+            // the wrong address: it must never be answered.
+            let mut m = ergo_fri::Monitoring::new(1_000_000, 0);
+            m.set_connection(S::CommandingActive, ergo_fri::Quality::Excellent, 4, 1)
+                .set_ipo(
+                    Some(&[0.0; 7]),
+                    ClientCommandMode::JointPosition,
+                    ergo_fri::OverlayType::Joint,
+                );
+            let mut dg = vec![0u8; m.buffer_len(Version::V2_7)];
+            m.emit(Version::V2_7, &mut dg).expect("emit");
+            let intruder = std::net::UdpSocket::bind("127.0.0.1:0").expect("intruder");
+            for _ in 0..50 {
+                intruder.send_to(&dg, client).expect("send");
+                std::thread::sleep(std::time::Duration::from_millis(5));
+            }
+        });
+    });
+    assert_eq!(counters.foreign, 50, "{counters:?}");
+    assert!(report.replies.iter().all(|r| r.reflected < 1_000_000));
+    assert!(in_order(&report.state_sequence(), &FULL));
+}
+
+#[test]
+fn krc_variant_handshake_and_command() {
+    use ergo_fri::krc::{self, CmdRepr, KrcState, MsrRepr};
+    use ergo_hal_sim::lbr::{LbrSim, SimConfig, Wire};
+    let socket = std::net::UdpSocket::bind("127.0.0.1:0").expect("client");
+    let mut config = SimConfig::new(Wire::Krc, socket.local_addr().expect("addr"), 400);
+    config.send_period_ms = 4;
+    config.overlays = overlay(60, 350, ClientCommandMode::JointPosition);
+    let start = config.start;
+    let sim = LbrSim::spawn(config).expect("sim");
+    socket
+        .set_read_timeout(Some(std::time::Duration::from_millis(300)))
+        .expect("timeout");
+    let mut buf = [0u8; 1500];
+    let mut out = [0u8; krc::CMD_LEN];
+    let (mut send_seq, mut commands) = (0u16, 0u32);
+    // friremote.cpp's handshake: answer every measurement, mirror unless in
+    // command state; in command state add a small offset on joint 4.
+    while let Ok((n, _)) = socket.recv_from(&mut buf) {
+        let msr = MsrRepr::parse_bytes(&buf[..n]).expect("measurement parses");
+        if msr.state == KrcState::Off {
+            break;
+        }
+        let mut cmd = CmdRepr::mirror(&msr, send_seq);
+        if msr.state == KrcState::Command {
+            cmd.jnt_pos[3] = start[3] as f32 + 0.05;
+            commands += 1;
+        }
+        send_seq = send_seq.wrapping_add(1);
+        cmd.emit(&mut out).expect("emit");
+        socket.send_to(&out, sim.addr()).expect("send");
+    }
+    let report = sim.join().expect("report");
+    assert!(commands > 100, "{commands} commands");
+    assert!(in_order(
+        &report.state_sequence(),
+        &[S::MonitoringWait, S::CommandingActive, S::MonitoringReady]
+    ));
+    let last_active = report
+        .cycles
+        .iter()
+        .rev()
+        .find(|c| c.state == S::CommandingActive)
+        .expect("active");
+    assert!(
+        (last_active.measured[3] - (start[3] + 0.05)).abs() < 1e-3,
+        "{:?}",
+        last_active.measured
+    );
+    assert_eq!(report.bad_replies, 0);
+}
