@@ -1,0 +1,128 @@
+//! Nothing in a client cycle allocates: decode, session, encode, and the
+//! whole `Client::cycle` over the std UDP transport. A counting global
+//! allocator, armed only around those calls on this thread, must see none.
+
+// A global allocator is an unsafe trait; ergo-fri itself forbids unsafe code.
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::net::UdpSocket;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Duration;
+
+use ergo_fri::krc::{CmdRepr, MsrRepr};
+use ergo_fri::udp::UdpTransport;
+use ergo_fri::{
+    Client, ClientCommandMode, Command, CommandMode, Config, Cycle, Monitoring, OverlayType,
+    Quality, Session, SessionState, Setpoint, Version,
+};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if ARMED.with(Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
+        // SAFETY: forwarding the caller's layout to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `System.alloc` with this layout.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    ARMED.with(|a| a.set(true));
+    let r = f();
+    ARMED.with(|a| a.set(false));
+    (r, ALLOCATIONS.load(Ordering::SeqCst) - before)
+}
+
+fn active(seq: u32, v: Version) -> Vec<u8> {
+    let mut m = Monitoring::new(seq, 0);
+    m.set_connection(SessionState::CommandingActive, Quality::Excellent, 1, 1)
+        .set_ipo(
+            Some(&[0.1; 7]),
+            ClientCommandMode::Torque,
+            OverlayType::Joint,
+        )
+        .set_joint_state(&[0.1; 7], &[1.0; 7], &[1.0; 7], &[0.0; 7])
+        .set_timestamp(1, 2);
+    let mut out = vec![0u8; m.buffer_len(v)];
+    m.emit(v, &mut out).expect("emit");
+    out
+}
+
+#[test]
+fn codec_and_session_do_not_allocate() {
+    let v = Version::V2_7;
+    let datagrams: Vec<Vec<u8>> = (1..=20).map(|s| active(s, v)).collect();
+    let mut session =
+        Session::new(Config::lbr_iiwa_14(v, CommandMode::JointPositionTorque)).expect("config");
+    let mut m = Monitoring::default();
+    let mut out = [0u8; 1500];
+    let mut app = |m: &Monitoring| Setpoint {
+        joint_position: m.ipo_joint_position().unwrap_or_default(),
+        ..Setpoint::default()
+    };
+    let krc_msr = [MsrRepr::default()];
+    let mut krc_buf = [0u8; 916];
+    let ((), n) = counted(|| {
+        for d in &datagrams {
+            m.parse_into(v, d).expect("parse");
+            let mut c = Command::new(1, 2);
+            c.set_joint_position(&[0.0; 7]).set_joint_torque(&[0.0; 7]);
+            c.emit(v, &mut out).expect("emit");
+            session.handle(d, &mut out, &mut app).expect("handle");
+        }
+        krc_msr[0].emit(&mut krc_buf).expect("emit");
+        let msr = MsrRepr::parse_bytes(&krc_buf).expect("parse");
+        CmdRepr::mirror(&msr, 1).emit(&mut out).expect("emit");
+    });
+    assert_eq!(n, 0, "{n} allocations");
+    assert_eq!(session.counters().commands, 20);
+}
+
+#[test]
+fn client_cycle_over_udp_does_not_allocate() {
+    let v = Version::V2_7;
+    let controller = UdpSocket::bind("127.0.0.1:0").expect("controller");
+    let client_socket = UdpSocket::bind("127.0.0.1:0").expect("client");
+    let client_addr = client_socket.local_addr().expect("addr");
+    let transport = UdpTransport::from_socket(
+        client_socket,
+        controller.local_addr().expect("addr"),
+        Some(Duration::from_secs(5)),
+    )
+    .expect("transport");
+    let session =
+        Session::new(Config::lbr_iiwa_14(v, CommandMode::JointPositionTorque)).expect("config");
+    let mut client = Client::new(transport, session);
+    let mut app = |m: &Monitoring| Setpoint {
+        joint_position: m.ipo_joint_position().unwrap_or_default(),
+        ..Setpoint::default()
+    };
+    let datagrams: Vec<Vec<u8>> = (1..=20).map(|s| active(s, v)).collect();
+    let mut reply = [0u8; 1500];
+    let mut total = 0;
+    for d in &datagrams {
+        controller.send_to(d, client_addr).expect("send");
+        let (cycle, n) = counted(|| client.cycle(&mut app).expect("cycle"));
+        assert!(matches!(cycle, Cycle::Handled(_)), "{cycle:?}");
+        total += n;
+        controller.recv_from(&mut reply).expect("reply");
+    }
+    assert_eq!(total, 0, "{total} allocations in 20 cycles");
+}

@@ -1,0 +1,11 @@
+//! ergo-fri's client session on a sequence of arbitrary datagrams.
+//! The body is shared with the stable replay in `adapters/fri/tests/fuzz_corpus.rs`.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+#[allow(dead_code)]
+#[path = "../../adapters/fri/tests/fuzz/checks.rs"]
+mod checks;
+
+fuzz_target!(|data: &[u8]| checks::session(data));
