@@ -1,0 +1,131 @@
+//! Drives a joint-space sine overlay on joint A4 of a simulated KUKA LBR
+//! iiwa 14 through ergo-fri: hal-sim's controller runs on 127.0.0.1 and
+//! speaks FRI 2.7 (length + protobuf + CRC-32), ergo-fri's client follows
+//! its session states and commands `q = q_ipo + A sin(2π f t)`. The program
+//! prints every session-state change and, every 0.5 s of the overlay, the
+//! tracking error between the commanded and the measured A4 position, then
+//! the client's event counters.
+//!
+//! Run with `cargo run -p ergo-examples --bin fri-sine [-- --period-ms N]`
+//! (send period 1-10 ms, default 2).
+
+use std::net::UdpSocket;
+use std::time::Duration;
+
+use ergo_fri::udp::UdpTransport;
+use ergo_fri::{
+    Client, ClientCommandMode, CommandMode, Config, Cycle, Monitoring, Session, SessionState,
+    Setpoint, Version,
+};
+use ergo_hal_sim::lbr::{LbrSim, Overlay, SimConfig, Wire};
+
+/// Sine amplitude (rad) and frequency (Hz) on A4.
+const AMPLITUDE: f64 = 0.2;
+const FREQUENCY: f64 = 0.5;
+/// Overlay length (s) and the monitoring time before it (s).
+const OVERLAY_S: f64 = 4.0;
+const LEAD_S: f64 = 0.5;
+
+fn period_ms() -> Result<u32, String> {
+    let args: Vec<String> = std::env::args().collect();
+    match args.iter().position(|a| a == "--period-ms") {
+        None => Ok(2),
+        Some(i) => args
+            .get(i + 1)
+            .and_then(|s| s.parse().ok())
+            .filter(|p| (1..=10).contains(p))
+            .ok_or_else(|| "--period-ms takes a whole number from 1 to 10".to_owned()),
+    }
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let period = period_ms()?;
+    let dt = f64::from(period) * 1e-3;
+    let cycles = |s: f64| (s / dt).round() as u64;
+    let version = Version::V2_7;
+    let socket = UdpSocket::bind("127.0.0.1:0")?;
+    let mut config = SimConfig::new(
+        Wire::Sunrise(version),
+        socket.local_addr()?,
+        cycles(LEAD_S + OVERLAY_S + 0.5),
+    );
+    config.send_period_ms = period;
+    config.overlays = vec![Overlay {
+        start: cycles(LEAD_S),
+        end: cycles(LEAD_S + OVERLAY_S),
+        mode: ClientCommandMode::JointPosition,
+    }];
+    let sim = LbrSim::spawn(config)?;
+    println!(
+        "simulated LBR iiwa 14 at {}, FRI 2.7, send period {period} ms",
+        sim.addr()
+    );
+    let transport =
+        UdpTransport::from_socket(socket, sim.addr(), Some(Duration::from_millis(500)))?;
+    let mut client = Client::new(
+        transport,
+        Session::new(Config::lbr_iiwa_14(version, CommandMode::JointPosition))?,
+    );
+
+    let mut state = None;
+    let mut active = 0u64;
+    let mut app = |m: &Monitoring| {
+        active += 1;
+        let mut q = m.ipo_joint_position().unwrap_or_default();
+        q[3] += AMPLITUDE * (2.0 * std::f64::consts::PI * FREQUENCY * active as f64 * dt).sin();
+        Setpoint {
+            joint_position: q,
+            ..Setpoint::default()
+        }
+    };
+    let mut printed_at = 0u64;
+    loop {
+        let outcome = match client.cycle(&mut app)? {
+            Cycle::Timeout => break,
+            Cycle::Handled(o) => o,
+            Cycle::Foreign | Cycle::Rejected(_) => continue,
+        };
+        if state != Some(outcome.state) {
+            println!("session state: {:?}", outcome.state);
+            state = Some(outcome.state);
+        }
+        let m = client.session().last_message();
+        if let (SessionState::CommandingActive, Some(measured)) =
+            (outcome.state, m.measured_joint_position())
+        {
+            let n = client.counters().commands;
+            if n >= printed_at + cycles(0.5) {
+                printed_at = n;
+                let Some(sent) = client.session().last_sent().map(|q| q[3]) else {
+                    continue;
+                };
+                println!(
+                    "  t = {:4.2} s  A4 commanded {:+.4} rad  measured {:+.4} rad  tracking error {:+.2} mrad",
+                    n as f64 * dt,
+                    sent,
+                    measured[3],
+                    (sent - measured[3]) * 1e3
+                );
+            }
+        }
+        if outcome.state == SessionState::Idle {
+            break;
+        }
+    }
+    let c = *client.counters();
+    let report = sim.join()?;
+    println!(
+        "client: {} replies, {} commands, {} holds after missed cycles, {} clamped, {} decode errors, {} stale, {} timeouts",
+        c.replies, c.commands, c.hold_missed, c.clamped, c.decode_errors, c.stale, c.timeouts
+    );
+    let mut lat = report.latencies_us();
+    lat.sort_unstable();
+    if let Some(&max) = lat.last() {
+        println!(
+            "controller: {} replies, median round trip {} µs, max {max} µs",
+            lat.len(),
+            lat[lat.len() / 2]
+        );
+    }
+    Ok(())
+}
