@@ -4,6 +4,65 @@
 //!
 //! Facts come from `shared/protocols/fri.md` (the fact sheet); KUKA's SDK is
 //! neither used nor copied.
+//!
+//! # Layers
+//! - [`proto`]: the Sunrise messages, generated at build time by micropb
+//!   (with protox, no `protoc`) from `proto/fri.proto`, the crate's single
+//!   source of truth for the schema. Fixed capacities, no allocator.
+//! - [`frame`]: variant B (bare protobuf) and C (`u32le length | protobuf |
+//!   u32le CRC-32`) framing; [`sunrise`]: the `Repr` layer ([`Monitoring`],
+//!   [`Command`]) with `parse` / `emit` / `buffer_len` and validation;
+//!   [`krc`]: the KRC FRI's fixed 916- and 376-byte structs.
+//! - [`session`]: the client's state handling and safety rules;
+//!   [`client`]: the receive-handle-reply loop over any [`Transport`];
+//!   `udp` (feature `std`): the `std::net::UdpSocket` transport.
+//!
+//! # Example
+//! One cycle of a session, without a network: the controller's monitoring
+//! message in COMMANDING_ACTIVE goes in, the clamped command comes out.
+//! ```
+//! use ergo_fri::*;
+//!
+//! let v = Version::V2_7;
+//! let ipo = [0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0];
+//! let mut m = Monitoring::new(41, 0);
+//! m.set_connection(SessionState::CommandingActive, Quality::Excellent, 1, 1)
+//!     .set_ipo(Some(&ipo), ClientCommandMode::JointPosition, OverlayType::Joint);
+//! let mut datagram = [0u8; 1500];
+//! let n = m.emit(v, &mut datagram)?;
+//!
+//! let mut session = Session::new(Config::lbr_iiwa_14(v, CommandMode::JointPosition)).expect("limits");
+//! let mut reply = [0u8; 1500];
+//! // The application wants A4 0.5 rad away: far more than one 1 ms step.
+//! let mut app = |m: &Monitoring| {
+//!     let mut q = m.ipo_joint_position().unwrap_or_default();
+//!     q[3] += 0.5;
+//!     Setpoint { joint_position: q, ..Setpoint::default() }
+//! };
+//! let outcome = session.handle(&datagram[..n], &mut reply, &mut app)?;
+//! assert_eq!(outcome.action, Action::Command { clamped: true });
+//!
+//! let cmd = Command::parse(v, &reply[..outcome.len])?;
+//! assert_eq!(cmd.reflected_sequence_counter(), 41);
+//! let q = cmd.joint_position().expect("joint position");
+//! // 75 °/s × 1 ms is the most A4 may move in one cycle.
+//! assert!((q[3] - ipo[3] - 75f64.to_radians() * 1e-3).abs() < 1e-12);
+//! # Ok::<(), ergo_fri::Error>(())
+//! ```
+//!
+//! # Feature flags
+//! - `std` (off by default): the `udp` transport over
+//!   `std::net::UdpSocket`. Without it the crate is `no_std`, allocation-free
+//!   and builds for `thumbv7em-none-eabihf`.
+//!
+//! # Choices where the fact sheet says UNKNOWN
+//! - The controller's first sequence counter and its wrap: any start is
+//!   accepted, counters compare modulo 2³².
+//! - The largest monitoring message: decoding takes whatever fits the
+//!   schema's capacities; the client's buffers are 1500 bytes, like KUKA's.
+//! - What "stale" means on the client: a datagram with a newer one already
+//!   queued behind it (dropped), and any message after a gap in the sequence
+//!   counter (answered with a hold); see [`session`].
 #![no_std]
 #![forbid(unsafe_code)]
 
