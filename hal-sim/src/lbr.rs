@@ -2,8 +2,9 @@
 //! (fact sheet `shared/protocols/fri.md`): Sunrise FRI 1.14/2.5 (variant B),
 //! 2.7 (variant C) or the older KRC FRI, selectable.
 //!
-//! Every send period (1-10 ms) it sends a monitoring message to the client,
-//! collects the replies, and:
+//! Every send period (1-10 ms) it sends a monitoring message to the client
+//! (when the machine delays the simulator thread past a slot, the schedule
+//! slips instead of sending a burst), collects the replies, and:
 //! - runs the session states, starting in MONITORING_WAIT (IDLE would make
 //!   KUKA's example clients quit): WAIT → READY once the quality is GOOD or
 //!   better; READY → COMMANDING_WAIT when the script starts an overlay;
@@ -412,13 +413,12 @@ impl Controller {
     }
 
     fn cycles(&mut self, replies: &Receiver<(Instant, Vec<u8>)>) -> std::io::Result<()> {
-        let t0 = Instant::now();
         let total = self.config.cycles + IDLE_CYCLES;
+        let mut cycle_start = Instant::now();
         for k in 0..total {
             if self.stop.load(Ordering::Relaxed) {
                 break;
             }
-            let cycle_start = t0 + self.period() * u32::try_from(k).unwrap_or(u32::MAX);
             for (at, bytes) in replies.try_iter() {
                 self.reply(&bytes, at);
             }
@@ -433,6 +433,10 @@ impl Controller {
             }
             self.inject(datagram, sequence, Instant::now());
             self.serve_until(cycle_start + self.period())?;
+            // A real controller never sends a burst: if this thread was
+            // descheduled past the next slot, the next cycle starts now.
+            cycle_start =
+                (cycle_start + self.period()).max(Instant::now() - Duration::from_micros(100));
         }
         self.flush()
     }

@@ -74,6 +74,11 @@ fn main() {
         "client: commands {}, holds after missed cycles {}, stale {}, missed {}, timeouts {}",
         counters.commands, counters.hold_missed, counters.stale, counters.missed, counters.timeouts
     );
+    println!(
+        "session states: {:?}, overlays aborted: {}",
+        report.state_sequence(),
+        report.aborted_overlays
+    );
     let late = lat.iter().filter(|&&l| l > 1000).count();
     println!("replies later than the 1 ms period: {late}");
 }
