@@ -12,9 +12,11 @@
 //! # Contract
 //! - `parse` never panics, whatever the bytes; it decodes packed and unpacked
 //!   repeated fields, skips unknown fields and keeps unknown enum values.
-//! - `emit` never panics; it fails with [`Error::BufferTooSmall`] on a buffer
-//!   shorter than `buffer_len()`. Joint arrays go out unpacked, fixed arrays
-//!   packed, as KUKA's SDK encodes them.
+//! - `emit` never panics; it refuses what `parse` would reject (so every
+//!   joint array goes out with exactly 7 values) and fails with
+//!   [`Error::BufferTooSmall`] on a buffer shorter than `buffer_len()`.
+//!   Joint arrays go out unpacked, fixed arrays packed, as KUKA's SDK
+//!   encodes them.
 //! - Neither allocates.
 
 use micropb::{MessageDecode, MessageEncode, PbDecoder, PbEncoder};
@@ -315,8 +317,11 @@ impl Monitoring {
         self.msg.compute_size() + version.overhead()
     }
 
-    /// Encodes the message as a datagram of `version`; returns its length.
+    /// Validates the message (the same checks as [`parse`](Self::parse),
+    /// so every joint array holds exactly 7 values), then encodes it as a
+    /// datagram of `version`; returns its length.
     pub fn emit(&self, version: Version, buffer: &mut [u8]) -> Result<usize> {
+        self.validate(version)?;
         encode(&self.msg, version, buffer)
     }
 
@@ -490,8 +495,11 @@ impl Command {
         self.msg.compute_size() + version.overhead()
     }
 
-    /// Encodes the command as a datagram of `version`; returns its length.
+    /// Validates the command (the same checks as [`parse`](Self::parse),
+    /// so every joint array holds exactly 7 values), then encodes it as a
+    /// datagram of `version`; returns its length.
     pub fn emit(&self, version: Version, buffer: &mut [u8]) -> Result<usize> {
+        self.validate(version)?;
         encode(&self.msg, version, buffer)
     }
 

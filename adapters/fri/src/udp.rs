@@ -43,6 +43,18 @@ impl UdpTransport {
         })
     }
 
+    /// Binds `0.0.0.0:30200` (KUKA's default client port).
+    pub fn bind_default(
+        controller: SocketAddr,
+        timeout: Option<Duration>,
+    ) -> std::io::Result<Self> {
+        Self::bind(
+            SocketAddr::from(([0, 0, 0, 0], DEFAULT_PORT)),
+            controller,
+            timeout,
+        )
+    }
+
     /// Uses an already bound socket (so its address can be given to the
     /// controller before the transport exists).
     pub fn from_socket(

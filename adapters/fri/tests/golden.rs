@@ -148,10 +148,12 @@ fn rejects_bad_datagrams_with_distinct_errors() {
     // A well-formed message with the command identifier.
     let mut m = Monitoring::parse(Version::V2_5, &bare).expect("parse");
     m.msg.header.messageIdentifier = 0x34001;
-    let mut out = [0u8; 1500];
-    let n = m.emit(Version::V2_5, &mut out).expect("emit");
+    assert!(matches!(
+        m.emit(Version::V2_5, &mut [0u8; 1500]),
+        Err(Error::WrongMessageId { .. })
+    ));
     assert_eq!(
-        Monitoring::parse(Version::V2_5, &out[..n]),
+        Monitoring::parse(Version::V2_5, &raw(&m.msg)),
         Err(Error::WrongMessageId {
             expected: 0x245142,
             found: 0x34001
@@ -180,7 +182,19 @@ fn rejects_bad_datagrams_with_distinct_errors() {
     let mut m = Command::parse(Version::V2_5, &cmd).expect("parse");
     // Fewer than 7 joints.
     m.msg.commandData.jointPosition.value.truncate(6);
-    let n = m.emit(Version::V2_5, &mut out).expect("emit");
+    let mut out = [0u8; 1500];
+    assert_eq!(
+        m.emit(Version::V2_5, &mut out),
+        Err(Error::JointCount {
+            field: "commandData.jointPosition",
+            count: 6
+        }),
+        "emit refuses 6 joints"
+    );
+    let mut writer: &mut [u8] = &mut out;
+    micropb::MessageEncode::encode(&m.msg, &mut micropb::PbEncoder::new(&mut writer))
+        .expect("encode");
+    let n = micropb::MessageEncode::compute_size(&m.msg);
     assert_eq!(
         Command::parse(Version::V2_5, &out[..n]),
         Err(Error::JointCount {
@@ -220,6 +234,16 @@ fn unknown_enum_values_are_kept() {
     let n = m.emit(Version::V2_5, &mut out).expect("emit");
     let back = Monitoring::parse(Version::V2_5, &out[..n]).expect("parse");
     assert_eq!(back.session_state(), Some(SessionState::Unknown(9)));
+}
+
+/// Bare protobuf straight from micropb, bypassing ergo-fri's validation, for
+/// building invalid messages.
+fn raw(msg: &impl micropb::MessageEncode) -> Vec<u8> {
+    let mut out = vec![0u8; msg.compute_size()];
+    let mut writer: &mut [u8] = &mut out;
+    msg.encode(&mut micropb::PbEncoder::new(&mut writer))
+        .expect("encode");
+    out
 }
 
 /// The messages ergo-fri encodes for the Python side to decode.
