@@ -44,6 +44,14 @@ fn benches(c: &mut Criterion) {
         b.iter(|| m.parse_into(V, black_box(&datagram)).expect("parse"))
     });
 
+    // Python's 2.7 golden message: the above plus two I/Os, a measured and
+    // an interpolator pose, redundancy, a requested transformation, the
+    // external force.
+    let rich: &[u8] = include_bytes!("../tests/golden/py_monitoring_2_7_torque_wait.bin");
+    c.bench_function("decode monitoring 2.7 (784 B, I/O + poses)", |b| {
+        b.iter(|| m.parse_into(V, black_box(rich)).expect("parse"))
+    });
+
     let mut out = [0u8; 1500];
     let q = [0.1, 0.5, -0.2, -1.2, 0.3, 0.8, 0.05];
     c.bench_function("encode command 2.7 (position + torque)", |b| {
