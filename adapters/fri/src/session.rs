@@ -37,6 +37,11 @@
 //! Each event is counted in [`Counters`]. The session never allocates and
 //! never panics.
 //!
+//! Not supported: the 2.x CARTESIAN_POSE command mode (the client mirrors
+//! and holds joint positions only; in COMMANDING_ACTIVE a controller asking
+//! for CARTESIAN_POSE gets holds, counted as mode mismatches), and I/O or
+//! transformation commands.
+//!
 //! UNKNOWN in the fact sheet, chosen here: the controller's counter start
 //! and wrap (any start is accepted; wrap is modulo 2³²); what a controller
 //! does with a hold (it sees an unchanged command, which is legal).
