@@ -89,10 +89,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             println!("session state: {:?}", outcome.state);
             state = Some(outcome.state);
         }
-        let m = client.session().last_message();
-        if let (SessionState::CommandingActive, Some(measured)) =
-            (outcome.state, m.measured_joint_position())
-        {
+        let measured = client
+            .session()
+            .last_message()
+            .and_then(Monitoring::measured_joint_position);
+        if let (SessionState::CommandingActive, Some(measured)) = (outcome.state, measured) {
             let n = client.counters().commands;
             if n >= printed_at + cycles(0.5) {
                 printed_at = n;

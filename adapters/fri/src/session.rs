@@ -288,6 +288,7 @@ pub struct Counters {
 pub struct Session {
     config: Config,
     rx: Monitoring,
+    rx_valid: bool,
     last_rx_seq: Option<u32>,
     tx_seq: u32,
     since_reply: u32,
@@ -321,6 +322,7 @@ impl Session {
         Ok(Self {
             config,
             rx: Monitoring::default(),
+            rx_valid: false,
             last_rx_seq: None,
             tx_seq: 0,
             since_reply: 0,
@@ -344,9 +346,12 @@ impl Session {
         &mut self.counters
     }
 
-    /// The last message accepted.
-    pub fn last_message(&self) -> &Monitoring {
-        &self.rx
+    /// The message of the last datagram handed to [`handle`](Self::handle),
+    /// `None` before the first and after one that failed to decode. (It may
+    /// be a duplicate or an out-of-order message that got no reply: see the
+    /// [`Outcome`] of that call.)
+    pub fn last_message(&self) -> Option<&Monitoring> {
+        self.rx_valid.then_some(&self.rx)
     }
 
     /// The joint position last sent in the current overlay.
@@ -366,7 +371,9 @@ impl Session {
         app: &mut impl FnMut(&Monitoring) -> Setpoint,
     ) -> Result<Outcome> {
         self.counters.received += 1;
-        if let Err(e) = self.rx.parse_into(self.config.version, datagram) {
+        let parsed = self.rx.parse_into(self.config.version, datagram);
+        self.rx_valid = parsed.is_ok();
+        if let Err(e) = parsed {
             self.counters.decode_errors += 1;
             return Err(e);
         }

@@ -263,6 +263,13 @@ fn corrupt_datagram_is_counted_and_unanswered() {
     let mut app = |_: &Monitoring| Setpoint::default();
     assert!(r.session.handle(&dg, &mut r.out, &mut app).is_err());
     assert_eq!(r.session.counters().decode_errors, 1);
+    assert!(r.session.last_message().is_none());
+    dg[10] ^= 1;
+    assert!(r.session.handle(&dg, &mut r.out, &mut app).is_ok());
+    assert_eq!(
+        r.session.last_message().map(Monitoring::sequence_counter),
+        Some(1)
+    );
 }
 
 #[test]
