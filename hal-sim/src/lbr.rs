@@ -33,7 +33,8 @@
 //! Fault injection acts on the controller → client datagrams ([`Faults`]):
 //! loss, corruption (one bit flipped), duplication, reordering (a datagram is
 //! held back and sent after the next one) and delay jitter (uniform), drawn
-//! from a seeded generator so a run is reproducible; plus reply loss. The
+//! from a seeded generator so a run is reproducible; plus loss and
+//! corruption of replies. The
 //! [`Report`] logs every cycle: what was sent and delivered, and each reply
 //! with its latency, so tests can check the client from the outside.
 
@@ -97,6 +98,8 @@ pub struct Faults {
     pub jitter_us: u64,
     /// Probability of ignoring a reply (client → controller loss).
     pub reply_loss: f64,
+    /// Probability of flipping one bit of a reply before decoding it.
+    pub reply_corrupt: f64,
     /// Seed of the fault generator.
     pub seed: u64,
 }
@@ -201,6 +204,8 @@ pub struct FaultCounts {
     pub delayed: u64,
     /// Replies ignored.
     pub replies_lost: u64,
+    /// Replies corrupted.
+    pub replies_corrupted: u64,
 }
 
 /// What happened in a run.
@@ -419,8 +424,8 @@ impl Controller {
             if self.stop.load(Ordering::Relaxed) {
                 break;
             }
-            for (at, bytes) in replies.try_iter() {
-                self.reply(&bytes, at);
+            for (at, mut bytes) in replies.try_iter() {
+                self.reply(&mut bytes, at);
             }
             self.advance(k);
             let sequence = self.config.first_sequence.wrapping_add(k as u32);
@@ -731,11 +736,17 @@ impl Controller {
         Ok(())
     }
 
-    fn reply(&mut self, bytes: &[u8], at: Instant) {
+    fn reply(&mut self, bytes: &mut [u8], at: Instant) {
         if self.rng.chance(self.config.faults.reply_loss) {
             self.report.faults.replies_lost += 1;
             return;
         }
+        if !bytes.is_empty() && self.rng.chance(self.config.faults.reply_corrupt) {
+            let at = self.rng.below(bytes.len() as u64) as usize;
+            bytes[at] ^= 1 << self.rng.below(8);
+            self.report.faults.replies_corrupted += 1;
+        }
+        let bytes: &[u8] = bytes;
         let decoded = match self.config.wire {
             Wire::Sunrise(v) => Command::parse(v, bytes).map(|c| {
                 (

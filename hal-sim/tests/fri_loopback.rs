@@ -33,10 +33,14 @@ fn active_commands(report: &Report) -> Vec<(u32, ergo_fri::Joints)> {
         .collect()
 }
 
-/// No fresh set-point from stale data: every ACTIVE reply whose position
-/// differs from the previous reply's answers a message whose predecessor
-/// reached the client intact and before it. And no step exceeds the limit.
-fn assert_never_commanded_from_stale(report: &Report, max_step: f64) {
+/// No fresh set-point from stale data, checked from the controller's side:
+/// an ACTIVE reply to a message whose predecessor did not reach the client
+/// intact and before it must repeat the client's previous reply (a hold).
+/// The previous reply is the one with the client's sequence counter minus
+/// one; where the simulator lost that reply, the pair is skipped. No step
+/// between consecutive replies exceeds the limit. Returns how many replies
+/// after a missed cycle were checked.
+fn assert_never_commanded_from_stale(report: &Report, max_step: f64) -> usize {
     let first = report.cycles[0].sequence;
     let delivered = |s: u32| {
         report
@@ -44,36 +48,44 @@ fn assert_never_commanded_from_stale(report: &Report, max_step: f64) {
             .get(s.wrapping_sub(first) as usize)
             .and_then(|c| c.delivered)
     };
-    let mut previous: Option<ergo_fri::Joints> = None;
-    let mut moved = 0;
-    for r in &report.replies {
-        let Some(q) = r.position else { continue };
-        if let Some(p) = previous {
-            for i in 0..7 {
-                assert!(
-                    (q[i] - p[i]).abs() <= max_step + 1e-12,
-                    "step {} on joint {i} at {}",
-                    q[i] - p[i],
-                    r.reflected
-                );
-            }
-            let changed = q.iter().zip(&p).any(|(a, b)| a.to_bits() != b.to_bits());
-            if changed && r.state == S::CommandingActive {
-                moved += 1;
-                let (this, before) = (
-                    delivered(r.reflected),
-                    delivered(r.reflected.wrapping_sub(1)),
-                );
-                assert!(
-                    matches!((before, this), (Some(b), Some(t)) if b < t),
-                    "sequence {} commanded although its predecessor was lost, corrupt or late ({before:?}, {this:?})",
-                    r.reflected
-                );
-            }
+    let sent: std::collections::HashMap<u32, ergo_fri::Joints> = report
+        .replies
+        .iter()
+        .filter_map(|r| Some((r.client_sequence, r.position?)))
+        .collect();
+    let (mut checked, mut moved) = (0, 0);
+    for r in report
+        .replies
+        .iter()
+        .filter(|r| r.state == S::CommandingActive)
+    {
+        let (Some(q), Some(p)) = (r.position, sent.get(&r.client_sequence.wrapping_sub(1))) else {
+            continue;
+        };
+        for i in 0..7 {
+            assert!(
+                (q[i] - p[i]).abs() <= max_step + 1e-12,
+                "step {} on joint {i} at {}",
+                q[i] - p[i],
+                r.reflected
+            );
         }
-        previous = Some(q);
+        let (this, before) = (
+            delivered(r.reflected),
+            delivered(r.reflected.wrapping_sub(1)),
+        );
+        let fresh_data = matches!((before, this), (Some(b), Some(t)) if b < t);
+        let changed = q.iter().zip(p).any(|(a, b)| a.to_bits() != b.to_bits());
+        assert!(
+            fresh_data || !changed,
+            "sequence {} commanded although its predecessor was lost, corrupt or late ({before:?}, {this:?})",
+            r.reflected
+        );
+        checked += usize::from(!fresh_data);
+        moved += usize::from(changed);
     }
     assert!(moved > 0, "no fresh command at all");
+    checked
 }
 
 #[test]
@@ -137,7 +149,8 @@ fn session_recovers_under_faults() {
             duplicate: 0.03,
             reorder: 0.03,
             jitter_us: 2000,
-            reply_loss: 0.0,
+            reply_loss: 0.02,
+            reply_corrupt: 0.02,
             seed: 0x5eed,
         };
     });
@@ -151,7 +164,8 @@ fn session_recovers_under_faults() {
         in_order(&states, &[S::MonitoringWait, S::CommandingActive, S::Idle]),
         "{states:?}"
     );
-    assert_never_commanded_from_stale(&report, 85f64.to_radians() * 5e-3);
+    let checked = assert_never_commanded_from_stale(&report, 85f64.to_radians() * 5e-3);
+    assert!(checked > 20, "only {checked} replies after missed cycles");
     // Every event counted on the client side.
     assert!(counters.missed > 40, "{counters:?}");
     assert!(counters.hold_missed > 20, "{counters:?}");
