@@ -1,6 +1,6 @@
 //! The receive-handle-reply loop around a [`Session`], over any datagram
 //! transport: firmware implements [`Transport`] for its own UDP stack; the
-//! `std` feature provides [`UdpTransport`](crate::udp::UdpTransport).
+//! `std` feature provides `udp::UdpTransport`.
 //!
 //! One [`Client::cycle`] waits for a monitoring datagram (ignoring and
 //! counting datagrams from other addresses, at most [`MAX_FOREIGN`] per

@@ -53,8 +53,6 @@ impl Version {
 }
 
 mod field {
-    use core::ops::Range;
-    pub(super) const LENGTH: Range<usize> = 0..4;
     pub(super) const PAYLOAD_START: usize = 4;
 }
 
@@ -119,65 +117,83 @@ impl<T: AsRef<[u8]>> Frame<T> {
         self.buffer
     }
 
-    /// The declared protobuf length N.
-    ///
-    /// # Panics
-    /// If the buffer is shorter than 4 bytes.
+    /// The declared protobuf length N (0 if the buffer is shorter than 4
+    /// bytes).
     pub fn payload_len(&self) -> usize {
-        let b = self.buffer.as_ref();
-        let mut raw = [0u8; 4];
-        raw.copy_from_slice(&b[field::LENGTH]);
-        u32::from_le_bytes(raw) as usize
+        self.buffer
+            .as_ref()
+            .first_chunk::<4>()
+            .map_or(0, |raw| u32::from_le_bytes(*raw) as usize)
     }
 
-    /// The protobuf bytes.
-    ///
-    /// # Panics
-    /// If [`check_len`](Self::check_len) would fail.
+    /// The protobuf bytes (empty if [`check_len`](Self::check_len) would
+    /// fail).
     pub fn payload(&self) -> &[u8] {
         let n = self.payload_len();
-        &self.buffer.as_ref()[field::PAYLOAD_START..field::PAYLOAD_START + n]
+        self.buffer
+            .as_ref()
+            .get(field::PAYLOAD_START..)
+            .and_then(|b| b.get(..n))
+            .unwrap_or(&[])
     }
 
-    /// The CRC-32 carried after the payload.
-    ///
-    /// # Panics
-    /// If [`check_len`](Self::check_len) would fail.
+    /// The CRC-32 carried after the payload (0 if
+    /// [`check_len`](Self::check_len) would fail).
     pub fn crc(&self) -> u32 {
-        let at = field::PAYLOAD_START + self.payload_len();
-        let mut raw = [0u8; 4];
-        raw.copy_from_slice(&self.buffer.as_ref()[at..at + 4]);
-        u32::from_le_bytes(raw)
+        let at = field::PAYLOAD_START.saturating_add(self.payload_len());
+        let raw = self
+            .buffer
+            .as_ref()
+            .get(at..)
+            .and_then(|b| b.first_chunk::<4>());
+        raw.map_or(0, |raw| u32::from_le_bytes(*raw))
+    }
+}
+
+impl<'a> Frame<&'a [u8]> {
+    /// The protobuf bytes, borrowed for as long as the datagram (empty if
+    /// [`check_len`](Self::check_len) would fail).
+    pub fn into_payload(self) -> &'a [u8] {
+        let n = self.payload_len();
+        self.buffer
+            .get(field::PAYLOAD_START..)
+            .and_then(|b| b.get(..n))
+            .unwrap_or(&[])
     }
 }
 
 impl<T: AsRef<[u8]> + AsMut<[u8]>> Frame<T> {
-    /// Sets the declared protobuf length.
-    ///
-    /// # Panics
-    /// If the buffer is shorter than 4 bytes.
+    /// Sets the declared protobuf length (nothing if the buffer is shorter
+    /// than 4 bytes).
     pub fn set_payload_len(&mut self, n: usize) {
-        let raw = u32::try_from(n).unwrap_or(u32::MAX).to_le_bytes();
-        self.buffer.as_mut()[field::LENGTH].copy_from_slice(&raw);
+        if let Some(raw) = self.buffer.as_mut().first_chunk_mut::<4>() {
+            *raw = u32::try_from(n).unwrap_or(u32::MAX).to_le_bytes();
+        }
     }
 
-    /// The payload bytes, for writing.
-    ///
-    /// # Panics
-    /// If the buffer is shorter than the declared length plus 8.
+    /// The payload bytes, for writing (empty if the buffer is shorter than
+    /// the declared length plus 8).
     pub fn payload_mut(&mut self) -> &mut [u8] {
         let n = self.payload_len();
-        &mut self.buffer.as_mut()[field::PAYLOAD_START..field::PAYLOAD_START + n]
+        match self.buffer.as_mut().get_mut(field::PAYLOAD_START..) {
+            Some(b) => b.get_mut(..n).unwrap_or_default(),
+            None => &mut [],
+        }
     }
 
-    /// Computes the CRC-32 over the payload and stores it.
-    ///
-    /// # Panics
-    /// If the buffer is shorter than the declared length plus 8.
+    /// Computes the CRC-32 over the payload and stores it after the payload
+    /// (nothing if the buffer is shorter than the declared length plus 8).
     pub fn fill_crc(&mut self) {
-        let crc = crc32(self.payload()).to_le_bytes();
-        let at = field::PAYLOAD_START + self.payload_len();
-        self.buffer.as_mut()[at..at + 4].copy_from_slice(&crc);
+        let n = self.payload_len();
+        let Some(body) = self.buffer.as_mut().get_mut(field::PAYLOAD_START..) else {
+            return;
+        };
+        let Some((payload, rest)) = body.split_at_mut_checked(n) else {
+            return;
+        };
+        if let Some(crc) = rest.first_chunk_mut::<4>() {
+            *crc = crc32(payload).to_le_bytes();
+        }
     }
 }
 
@@ -202,18 +218,19 @@ pub fn unframe(version: Version, datagram: &[u8]) -> Result<&[u8]> {
 /// Wraps the `payload_len` protobuf bytes already written at
 /// `buffer[payload_offset(version)..]` in the framing of `version` and
 /// returns the datagram length.
-///
-/// # Panics
-/// If `buffer` is shorter than `payload_len + version.overhead()`.
-pub fn frame(version: Version, buffer: &mut [u8], payload_len: usize) -> usize {
+pub fn frame(version: Version, buffer: &mut [u8], payload_len: usize) -> Result<usize> {
     if !version.is_framed() {
-        return payload_len;
+        return Ok(payload_len);
     }
-    let total = payload_len + OVERHEAD;
-    let mut frame = Frame::new_unchecked(&mut buffer[..total]);
+    let needed = payload_len.saturating_add(OVERHEAD);
+    let available = buffer.len();
+    let datagram = buffer
+        .get_mut(..needed)
+        .ok_or(Error::BufferTooSmall { needed, available })?;
+    let mut frame = Frame::new_unchecked(datagram);
     frame.set_payload_len(payload_len);
     frame.fill_crc();
-    total
+    Ok(needed)
 }
 
 /// Where the protobuf bytes start inside a datagram of `version`.
@@ -245,7 +262,8 @@ mod tests {
     fn construct() {
         let mut buf = [0u8; 10];
         buf[4..6].copy_from_slice(&[0x0a, 0x00]);
-        assert_eq!(frame(Version::V2_7, &mut buf, 2), 10);
+        assert_eq!(frame(Version::V2_7, &mut buf, 2), Ok(10));
+        assert!(frame(Version::V2_7, &mut buf[..9], 2).is_err());
         assert_eq!(buf, FRAMED);
     }
 

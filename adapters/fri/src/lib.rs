@@ -50,6 +50,12 @@
 //! # Ok::<(), ergo_fri::Error>(())
 //! ```
 //!
+//! # No panics
+//! `panic-check/` (a workspace of its own) links every decoder, encoder and
+//! the client session into a Cortex-M4F binary whose panic handler is
+//! `panic-never`: `cargo build --release` there fails if any panicking
+//! branch is reachable from them, whatever the input bytes. It links.
+//!
 //! # Feature flags
 //! - `std` (off by default): the `udp` transport over
 //!   `std::net::UdpSocket`. Without it the crate is `no_std`, allocation-free

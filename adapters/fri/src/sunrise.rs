@@ -128,12 +128,38 @@ fn encode<M: MessageEncode>(msg: &M, version: Version, buffer: &mut [u8]) -> Res
     if needed > available {
         return Err(too_small);
     }
-    let mut writer: &mut [u8] = buffer
-        .get_mut(start..start + payload_len)
+    let body = buffer
+        .get_mut(start..)
+        .and_then(|b| b.get_mut(..payload_len))
         .ok_or(too_small)?;
-    msg.encode(&mut PbEncoder::new(&mut writer))
-        .map_err(|()| too_small)?;
-    Ok(frame::frame(version, buffer, payload_len))
+    msg.encode(&mut PbEncoder::new(Cursor {
+        buffer: body,
+        at: 0,
+    }))
+    .map_err(|()| too_small)?;
+    frame::frame(version, buffer, payload_len)
+}
+
+/// A write position in a byte buffer, the encoder's output. Unlike
+/// micropb's `&mut [u8]` writer it leaves no panicking branch after
+/// optimisation (checked by `panic-check/`).
+struct Cursor<'a> {
+    buffer: &'a mut [u8],
+    at: usize,
+}
+
+impl micropb::PbWrite for Cursor<'_> {
+    type Error = ();
+
+    fn pb_write(&mut self, data: &[u8]) -> core::result::Result<(), ()> {
+        let end = self.at.checked_add(data.len()).ok_or(())?;
+        let out = self.buffer.get_mut(self.at..end).ok_or(())?;
+        for (o, d) in out.iter_mut().zip(data) {
+            *o = *d;
+        }
+        self.at = end;
+        Ok(())
+    }
 }
 
 /// A monitoring message (controller → client), the `Repr` of an
