@@ -35,7 +35,8 @@ pub trait Transport {
     type Error: core::fmt::Debug;
 
     /// Waits for a datagram up to the transport's timeout; `None` on
-    /// timeout. A datagram longer than `buffer` is truncated to it.
+    /// timeout. A datagram longer than `buffer` is truncated to it (a `len`
+    /// beyond the buffer is taken as the buffer's length).
     fn recv(&mut self, buffer: &mut [u8]) -> Result<Option<Datagram>, Self::Error>;
 
     /// Returns a datagram that is already queued, without waiting.
@@ -93,6 +94,11 @@ impl<T: Transport> Client<T> {
         &self.transport
     }
 
+    /// The transport, mutably.
+    pub fn transport_mut(&mut self) -> &mut T {
+        &mut self.transport
+    }
+
     /// Runs one cycle; `app` gives the set-point in COMMANDING_ACTIVE.
     pub fn cycle(
         &mut self,
@@ -103,28 +109,29 @@ impl<T: Transport> Client<T> {
             Wait::Foreign => return Ok(Cycle::Foreign),
             Wait::Got(len) => len,
         };
-        let mut current = 0;
+        let [first, second] = &mut self.rx;
+        let (mut current, mut spare) = (first, second);
         for _ in 0..MAX_DRAIN {
-            let next = 1 - current;
-            match self.transport.try_recv(&mut self.rx[next])? {
-                None => break,
-                Some(d) if !d.from_controller => self.session.counters_mut().foreign += 1,
-                Some(d) if self.rx[next][..d.len] == self.rx[current][..len] => {
-                    self.session.counters_mut().duplicates += 1;
-                }
-                Some(d) => {
-                    self.session.counters_mut().stale += 1;
-                    current = next;
-                    len = d.len;
-                }
+            let Some(d) = self.transport.try_recv(spare)? else {
+                break;
+            };
+            let n = d.len.min(MAX_DATAGRAM_LEN);
+            if !d.from_controller {
+                self.session.counters_mut().foreign += 1;
+            } else if spare.get(..n) == current.get(..len) {
+                self.session.counters_mut().duplicates += 1;
+            } else {
+                self.session.counters_mut().stale += 1;
+                core::mem::swap(&mut current, &mut spare);
+                len = n;
             }
         }
-        let datagram = &self.rx[current][..len.min(MAX_DATAGRAM_LEN)];
+        let datagram = current.get(..len).unwrap_or_default();
         match self.session.handle(datagram, &mut self.tx, app) {
             Err(e) => Ok(Cycle::Rejected(e)),
             Ok(outcome) => {
-                if outcome.len > 0 {
-                    self.transport.send(&self.tx[..outcome.len])?;
+                if let Some(reply) = self.tx.get(..outcome.len).filter(|r| !r.is_empty()) {
+                    self.transport.send(reply)?;
                 }
                 Ok(Cycle::Handled(outcome))
             }
@@ -139,7 +146,7 @@ impl<T: Transport> Client<T> {
                     self.session.counters_mut().timeouts += 1;
                     return Ok(Wait::Timeout);
                 }
-                Some(d) if d.from_controller => return Ok(Wait::Got(d.len)),
+                Some(d) if d.from_controller => return Ok(Wait::Got(d.len.min(MAX_DATAGRAM_LEN))),
                 Some(_) => self.session.counters_mut().foreign += 1,
             }
         }

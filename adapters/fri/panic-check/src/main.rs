@@ -1,5 +1,5 @@
-//! Proves that no input makes ergo-fri panic: every decoder, every encoder
-//! and the client session run here on bytes the optimiser cannot see
+//! Proves that no input makes ergo-fri panic: every decoder, every encoder,
+//! the client session and the client loop run here on bytes the optimiser cannot see
 //! (`black_box`), and the panic handler is `panic-never`, which does not
 //! link. `cargo build --release` in this folder succeeds only if no panic
 //! is reachable from any of them.
@@ -12,8 +12,35 @@ use core::hint::black_box;
 use cortex_m as _;
 use cortex_m_rt::entry;
 use ergo_fri::krc::{CmdRepr, MsrRepr};
-use ergo_fri::{Command, CommandMode, Config, Monitoring, Session, Setpoint, Version};
+use ergo_fri::{
+    Client, Command, CommandMode, Config, Datagram, Monitoring, Session, Setpoint, Transport,
+    Version,
+};
 use panic_never as _;
+
+/// A transport whose datagrams the optimiser cannot predict.
+struct Opaque;
+
+impl Transport for Opaque {
+    type Error = ();
+
+    fn recv(&mut self, buffer: &mut [u8]) -> Result<Option<Datagram>, ()> {
+        let from_controller = black_box(true);
+        Ok(black_box(Some(Datagram {
+            len: black_box(buffer.len()),
+            from_controller,
+        })))
+    }
+
+    fn try_recv(&mut self, buffer: &mut [u8]) -> Result<Option<Datagram>, ()> {
+        self.recv(buffer).map(|d| d.filter(|_| black_box(false)))
+    }
+
+    fn send(&mut self, datagram: &[u8]) -> Result<(), ()> {
+        black_box(datagram);
+        Ok(())
+    }
+}
 
 #[entry]
 fn main() -> ! {
@@ -24,9 +51,10 @@ fn main() -> ! {
         version,
         CommandMode::JointPositionTorque,
     ));
-    let Ok(mut session) = Session::new(config) else {
+    let (Ok(mut session), Ok(other)) = (Session::new(config), Session::new(config)) else {
         loop {}
     };
+    let mut client = Client::new(Opaque, other);
     let mut app = |m: &Monitoring| {
         black_box(Setpoint {
             joint_position: m.ipo_joint_position().unwrap_or_default(),
@@ -50,6 +78,7 @@ fn main() -> ! {
         if let Ok(c) = CmdRepr::parse_bytes(datagram) {
             black_box(c.emit(&mut out).ok());
         }
+        black_box(client.cycle(&mut app).ok());
         black_box(&out);
     }
 }
