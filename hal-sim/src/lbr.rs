@@ -132,7 +132,8 @@ pub struct SimConfig {
 }
 
 impl SimConfig {
-    /// A fault-free 2.7 run talking to `client`, 1 ms period, no overlay.
+    /// A fault-free run speaking `wire` to `client` for `cycles` cycles:
+    /// 1 ms period, receive multiplier 1, τ = 20 ms, no overlay.
     pub fn new(wire: Wire, client: SocketAddr, cycles: u64) -> Self {
         Self {
             wire,
@@ -252,11 +253,15 @@ pub struct LbrSim {
 impl LbrSim {
     /// Binds the socket and starts the controller thread.
     pub fn spawn(config: SimConfig) -> std::io::Result<Self> {
-        if !(1..=10).contains(&config.send_period_ms) || config.receive_multiplier == 0 {
-            return Err(std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                "send_period_ms must be 1-10 and receive_multiplier ≥ 1",
-            ));
+        let invalid = |what| Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, what));
+        if !(1..=10).contains(&config.send_period_ms) {
+            return invalid("send_period_ms must be 1-10");
+        }
+        if config.receive_multiplier == 0 {
+            return invalid("receive_multiplier must be at least 1");
+        }
+        if !(config.time_constant_s.is_finite() && config.time_constant_s > 0.0) {
+            return invalid("time_constant_s must be finite and positive");
         }
         let socket = UdpSocket::bind(config.bind)?;
         let addr = socket.local_addr()?;

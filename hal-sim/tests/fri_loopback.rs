@@ -311,3 +311,18 @@ fn krc_variant_handshake_and_command() {
     );
     assert_eq!(report.bad_replies, 0);
 }
+
+#[test]
+fn bad_simulator_settings_are_refused() {
+    use ergo_hal_sim::lbr::{LbrSim, SimConfig, Wire};
+    let client = "127.0.0.1:9".parse().expect("addr");
+    let mut c = SimConfig::new(Wire::Sunrise(Version::V2_7), client, 10);
+    c.send_period_ms = 11;
+    assert!(LbrSim::spawn(c.clone()).is_err());
+    c.send_period_ms = 1;
+    c.time_constant_s = -1.0;
+    assert!(LbrSim::spawn(c.clone()).is_err());
+    c.time_constant_s = 0.02;
+    c.receive_multiplier = 0;
+    assert!(LbrSim::spawn(c).is_err());
+}

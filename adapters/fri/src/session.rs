@@ -253,7 +253,8 @@ pub struct Counters {
     pub received: u64,
     /// Datagrams that failed to decode or validate.
     pub decode_errors: u64,
-    /// Duplicates ignored.
+    /// Duplicates ignored: the same sequence counter as the last accepted
+    /// message, or (in the client loop) a byte-equal copy queued behind it.
     pub duplicates: u64,
     /// Out-of-order messages ignored.
     pub out_of_order: u64,
