@@ -5,4 +5,5 @@
 #![forbid(unsafe_code)]
 
 pub mod hand;
+pub mod lbr;
 pub mod suit;
