@@ -450,3 +450,50 @@ pub mod fuzz {
         }
     }
 }
+
+#[allow(unsafe_code)]
+pub mod alloc_count {
+    //! A counting global allocator for the no-allocation tests. A test
+    //! binary installs it with
+    //! `#[global_allocator] static GLOBAL: Counting = Counting;` and wraps
+    //! the calls it checks in [`counted`]; only allocations on the calling
+    //! thread while armed are counted.
+
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::cell::Cell;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// The allocator: the system's, counting.
+    #[derive(Debug)]
+    pub struct Counting;
+
+    static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+    thread_local! {
+        static ARMED: Cell<bool> = const { Cell::new(false) };
+    }
+
+    // SAFETY: every call forwards to the system allocator unchanged.
+    unsafe impl GlobalAlloc for Counting {
+        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+            if ARMED.with(Cell::get) {
+                ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+            }
+            // SAFETY: forwarding the caller's layout to the system allocator.
+            unsafe { System.alloc(layout) }
+        }
+        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+            // SAFETY: `ptr` came from `System.alloc` with this layout.
+            unsafe { System.dealloc(ptr, layout) }
+        }
+    }
+
+    /// Runs `f` and returns its result with the number of allocations it
+    /// made on this thread.
+    pub fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
+        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        ARMED.with(|a| a.set(true));
+        let r = f();
+        ARMED.with(|a| a.set(false));
+        (r, ALLOCATIONS.load(Ordering::SeqCst) - before)
+    }
+}

@@ -1,13 +1,6 @@
 //! No observation kernel allocates: a counting global allocator, armed only
 //! around the kernel calls of this thread, must see no allocation.
 
-// A global allocator is an unsafe trait; ergo-core itself forbids unsafe code.
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use ergo_core::cop::{Stance, cop};
 use ergo_core::environment::Environment;
 use ergo_core::fatigue::{Fatigue, FatigueParams};
@@ -26,40 +19,12 @@ use ergo_core::presets::whole_body;
 use ergo_core::qp::{QpSolver, Settings as QpSettings, Status as QpStatus};
 use ergo_core::sesc::Sesc;
 use ergo_core::workspace::{ArmRange, scan};
+use ergo_tests::alloc_count::{Counting, counted};
 use ergo_tests::subject;
 use nalgebra::{SVector, Vector3};
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        }
-        // SAFETY: forwarding the caller's layout to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: `ptr` came from `System.alloc` with this layout.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    ARMED.with(|a| a.set(true));
-    let r = f();
-    ARMED.with(|a| a.set(false));
-    (r, ALLOCATIONS.load(Ordering::SeqCst) - before)
-}
 
 #[test]
 fn observation_kernels_do_not_allocate() {

@@ -3,13 +3,8 @@
 //! are parsed and iterated, split samples reassembled, samples mapped onto
 //! both presets, and the std receiver handles a whole sample.
 
-// A global allocator is an unsafe trait; ergo-mvn itself forbids unsafe code.
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+use ergo_tests::alloc_count::{Counting, counted};
 use std::net::{SocketAddr, UdpSocket};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use ergo_core::anthropometry::{Anthropometry, Sex};
@@ -21,37 +16,8 @@ use ergo_mvn::reassembly::{Outcome, Reassembler};
 use ergo_mvn::receiver::{Disposition, Receiver, ReceiverConfig};
 use ergo_mvn::{Body, Message};
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        }
-        // SAFETY: forwarding the caller's layout to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: `ptr` came from `System.alloc` with this layout.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    ARMED.with(|a| a.set(true));
-    let r = f();
-    ARMED.with(|a| a.set(false));
-    (r, ALLOCATIONS.load(Ordering::SeqCst) - before)
-}
 
 /// Touches every decoded value so nothing is optimised away.
 fn consume(m: &Message<'_>) -> f32 {
