@@ -7,7 +7,7 @@
 //! in every case on the sagittal model, in all but 6 of 21 on the whole body.
 
 use ergo_core::cop::Stance;
-use ergo_core::kinematics::{Kinematics, Posture};
+use ergo_core::kinematics::Posture;
 use ergo_core::load::Tool;
 use ergo_core::model::{BodyModel, Side};
 use ergo_core::muscle::ArmMuscles;
@@ -16,7 +16,7 @@ use ergo_core::optimal_posture::{
 };
 use ergo_core::presets::{sagittal, whole_body};
 use ergo_core::sesc::Sesc;
-use ergo_core::workspace::{ArmRange, DEFAULT_GRID, scan};
+use ergo_tests::posture::capacity_max;
 use ergo_tests::{oracle, subject};
 use nalgebra::{SVector, Vector3};
 use serde::Deserialize;
@@ -49,25 +49,6 @@ struct Run {
     solver: String,
     objective: f64,
     feasible: bool,
-}
-
-/// `M_max` of ergo's own workspace scan of the right arm, over `range`.
-fn scanned_max(range: &ArmRange<f64>) -> f64 {
-    let arm = subject::arm::<f64>().expect("arm");
-    let muscles = ArmMuscles::mobl().expect("muscles");
-    let mut kin = Kinematics::new(&arm);
-    scan(
-        &mut kin,
-        &Posture::zero(),
-        Side::Right,
-        [0, 1, 2, 3],
-        &muscles,
-        range,
-        &DEFAULT_GRID,
-        &mut [],
-    )
-    .expect("scan")
-    .max
 }
 
 /// Solves every case from its start (standing on the right foot's neutral
@@ -151,11 +132,7 @@ fn optima_match_scipy_slsqp_on_the_sagittal_problem() {
     let muscles = ArmMuscles::mobl().expect("muscles");
     let sesc = Sesc::from_model(&model);
     // ergo's own scan of the sagittal arm agrees with the reference's maximum.
-    let mut range = ArmRange::sampled();
-    range.upper[1] = 0.0;
-    range.lower[2] = 0.0;
-    range.upper[2] = 0.0;
-    let max = scanned_max(&range);
+    let max = capacity_max(&arm, &muscles, true);
     assert!(
         (max - r.capacity_max).abs() <= 1e-3 * r.capacity_max,
         "{max} vs {}",
@@ -196,7 +173,7 @@ fn optima_match_scipy_slsqp_on_the_whole_body_problem() {
     let arm = subject::arm::<f64>().expect("arm");
     let muscles = ArmMuscles::mobl().expect("muscles");
     let sesc = Sesc::from_model(&model);
-    let max = scanned_max(&ArmRange::sampled());
+    let max = capacity_max(&arm, &muscles, false);
     assert!(
         (max - r.capacity_max).abs() <= 1e-2 * r.capacity_max,
         "{max} vs {}",
