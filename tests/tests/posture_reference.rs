@@ -46,6 +46,8 @@ struct Case {
 
 #[derive(Deserialize)]
 struct Run {
+    #[serde(default)]
+    q: Vec<f64>,
     solver: String,
     objective: f64,
     feasible: bool,
@@ -108,6 +110,18 @@ fn compare<const N: usize, const M: usize>(
                 best.objective
             );
             worse += 1;
+            // Same problem, another basin: from the reference's optimum
+            // ergo converges there, to the same objective.
+            let mut from = problem;
+            let q = [SVector::<f64, N>::from_column_slice(&best.q)];
+            from.seeds = &q;
+            let r = opt.solve(&from, &start, Start::Cold).expect("solve");
+            assert!(
+                r.info.feasible
+                    && (r.after.objective - best.objective).abs() <= 1e-6 * best.objective,
+                "case {i}: {:?}",
+                r.info
+            );
         }
         compared += 1;
         if f < best.objective * 0.99 {
@@ -199,7 +213,9 @@ fn optima_match_scipy_slsqp_on_the_whole_body_problem() {
     // 100 iterations per start: the default 30 leaves 5 of the 50 starts a
     // few 1e-6 short of feasibility. The issue's target is "within 1 % in
     // every case"; the local SQP ends in a worse local optimum than SLSQP in
-    // 6 of the 21 comparable cases today (and better in 9). This bound
+    // 6 of the 21 comparable cases today (and better in 9). In each of the
+    // 6, started from SLSQP's optimum it converges there with the same
+    // objective: the models agree, the seeds miss that basin. This bound
     // guards that state until the target is met.
     let settings = Settings {
         max_iterations: 100,
