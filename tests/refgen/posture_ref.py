@@ -23,7 +23,7 @@ The same problem as `ergo_core::optimal_posture`, built independently:
 Each start posture is solved with scipy's SLSQP (and cyipopt's IPOPT when it
 is installed). Writes tests/data/posture/sagittal.json.
 
-Usage: pip install pin numpy scipy; python3 tests/refgen/posture_ref.py
+Usage: pip install pin numpy scipy [cyipopt: apt-get install coinor-libipopt-dev\nliblapack-dev libblas-dev libmumps-seq-dev]; python3 tests/refgen/posture_ref.py
 """
 
 import json
@@ -180,7 +180,7 @@ def ipopt(s, q0, w, m_max):
         return None
     objective, inequalities = problem(s, w, m_max)
     t = time.perf_counter()
-    res = minimize_ipopt(objective, q0, bounds=list(zip(LOWER, UPPER)), constraints=[{"type": "ineq", "fun": inequalities}], options={"tol": 1e-10, "print_level": 0})
+    res = minimize_ipopt(objective, q0, bounds=list(zip(LOWER, UPPER)), constraints=[{"type": "ineq", "fun": inequalities}], options={"tol": 1e-10, "print_level": 0, "sb": "yes"})
     elapsed = time.perf_counter() - t
     feasible = bool(np.all(inequalities(res.x) >= -1e-6))
     return {"solver": "IPOPT", "q": [float(x) for x in res.x], "objective": float(res.fun), "success": bool(res.success), "feasible": feasible, "iterations": int(res.nit), "seconds": elapsed}

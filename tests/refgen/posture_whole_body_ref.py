@@ -21,9 +21,9 @@ pelvis-rooted free-flyer):
 - weights |dGamma_k(q_start)| / Gamma_max,k(direction), ergo's whole-body table.
 
 Start postures: legs straight (both feet flat), random lumbar and arm angles.
-Each is solved with scipy's SLSQP. Writes tests/data/posture/whole_body.json.
+Each is solved with scipy's SLSQP and, when cyipopt is installed, IPOPT. Writes tests/data/posture/whole_body.json.
 
-Usage: pip install pin numpy scipy; python3 tests/refgen/posture_whole_body_ref.py
+Usage: pip install pin numpy scipy [cyipopt: apt-get install coinor-libipopt-dev\nliblapack-dev libblas-dev libmumps-seq-dev]; python3 tests/refgen/posture_whole_body_ref.py
 """
 
 import json
@@ -233,6 +233,33 @@ def slsqp(s, q0, w, planes, left0, m_max, lower, upper):
     return {"solver": "scipy SLSQP", "q": [float(x) for x in res.x], "objective": float(res.fun), "success": bool(res.success), "feasible": feasible, "iterations": int(res.nit), "seconds": elapsed}
 
 
+def ipopt(s, q0, w, planes, left0, m_max, lower, upper):
+    try:
+        from cyipopt import minimize_ipopt
+    except ImportError:
+        return None
+
+    def objective(q):
+        d = s.evaluate(q)["delta"]
+        return 0.5 * float(np.sum(w * d * d))
+
+    def inequalities(q):
+        e = s.evaluate(q)
+        g = [b - MARGIN - n @ e["cop"] for n, b in planes]
+        g.append(e["capacity"] / m_max - THRESHOLD)
+        return np.array(g)
+
+    def equalities(q):
+        r, p = s.evaluate(q)["left"]
+        return np.concatenate([p - left0[1], pin.log3(left0[0].T @ r)])
+
+    t = time.perf_counter()
+    res = minimize_ipopt(objective, q0, bounds=list(zip(lower, upper)), constraints=[{"type": "ineq", "fun": inequalities}, {"type": "eq", "fun": equalities}], options={"tol": 1e-9, "print_level": 0, "sb": "yes", "max_iter": 500})
+    elapsed = time.perf_counter() - t
+    feasible = bool(np.all(inequalities(res.x) >= -1e-6) and np.all(np.abs(equalities(res.x)) <= 1e-6))
+    return {"solver": "IPOPT", "q": [float(x) for x in res.x], "objective": float(res.fun), "success": bool(res.success), "feasible": feasible, "iterations": int(res.nit), "seconds": elapsed}
+
+
 def main():
     rng = np.random.default_rng(SEED)
     s = WholeBody()
@@ -249,14 +276,14 @@ def main():
         e = s.evaluate(q0)
         w = weights(e["delta"], limits)
         planes = s.polygon(q0)
-        run = slsqp(s, q0, w, planes, e["left"], m_max, lower, upper)
-        cases.append({"start": [float(x) for x in q0], "start_torques": [float(x) for x in e["delta"]], "weights": [float(x) for x in w], "runs": [run]})
-        print(f"case {len(cases) - 1}: {run['objective']:.6f} feasible={run['feasible']} {run['seconds']:.2f} s", flush=True)
+        runs = [r for r in (slsqp(s, q0, w, planes, e["left"], m_max, lower, upper), ipopt(s, q0, w, planes, e["left"], m_max, lower, upper)) if r]
+        cases.append({"start": [float(x) for x in q0], "start_torques": [float(x) for x in e["delta"]], "weights": [float(x) for x in w], "runs": runs})
+        print(f"case {len(cases) - 1}: " + ", ".join(f"{r['solver']} {r['objective']:.6f} feasible={r['feasible']} {r['seconds']:.2f} s" for r in runs), flush=True)
     out = ROOT / "data" / "posture"
     out.mkdir(parents=True, exist_ok=True)
     doc = {"generator": "tests/refgen/posture_whole_body_ref.py", "pinocchio": pin.__version__, "numpy": np.__version__, "tool_mass": TOOL_MASS, "cop_margin": MARGIN, "threshold": THRESHOLD, "capacity_max": m_max, "lower": list(lower), "upper": list(upper), "cases": cases}
     (out / "whole_body.json").write_text(json.dumps(doc) + "\n")
-    print(f"M_max {m_max:.6f}; {sum(c['runs'][0]['feasible'] for c in cases)}/{len(cases)} feasible")
+    print(f"M_max {m_max:.6f}; {sum(any(r['feasible'] for r in c['runs']) for c in cases)}/{len(cases)} cases with a feasible reference")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
 //! allocator, in f32: the five-joint model of the polishing task (kinematics,
 //! SESC CoM, CoP, overloading torques, a Kalman step) and the arm's capacity
 //! (manipulability, the ten-muscle muscular manipulability, a small
-//! workspace scan, a fatigue step and an endurance time).
+//! workspace scan, a fatigue step and an endurance time), the hand-load QP,
+//! and the posture optimisation of kim2021 §3.1 (SQP over the QP).
 //!
 //! `cargo build --release` proves the link; `cargo run --release` runs it
 //! in QEMU (mps2-an386) and exits with status 0 when the shoulder's
@@ -25,10 +26,13 @@ use ergo_core::load::{HandLoads, Tool};
 use ergo_core::manipulability::Manipulability;
 use ergo_core::model::Side;
 use ergo_core::muscle::{ArmMuscles, muscular_manipulability};
+use ergo_core::optimal_posture::{
+    ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start, TorqueLimits,
+};
 use ergo_core::overloading::overloading_torques;
 use ergo_core::presets::{arm, sagittal};
 use ergo_core::sesc::Sesc;
-use ergo_core::workspace::{ArmRange, scan};
+use ergo_core::workspace::{ArmRange, DEFAULT_GRID, scan};
 use nalgebra::{SVector, Vector3};
 
 /// Forearm horizontal: shoulder 0, elbow 90°; 3.4 kg tool in the right hand.
@@ -119,6 +123,71 @@ fn hand_load() -> Result<f32, ergo_core::handload::HandLoadError> {
     Ok(forces.iter().map(|f| f.force.z).sum())
 }
 
+/// The sagittal posture optimisation of the host's tests and benches
+/// (`ergo_tests::posture`): 3.4 kg tool, M̃ ≥ 80 %, part box, 2 cm CoP margin,
+/// from hip 10°, knee 20°, ankle 10°, shoulder 45°, elbow 90°. Returns the
+/// objective before and after, the optimum's M̃, the iterations and whether
+/// it converged.
+fn posture_optimisation() -> Result<(f32, f32, f32, usize, bool), ergo_core::Error> {
+    let a = Anthropometry::<f32>::de_leva(Sex::Male, 75.0, 1.80)?;
+    let model = sagittal::model(&a, Side::Right)?;
+    let arm_model = arm::model(&a, Side::Right)?;
+    let muscles = ArmMuscles::mobl()?;
+    let sesc = Sesc::from_model(&model);
+    let mut range = ArmRange::sampled();
+    range.upper[1] = 0.0;
+    range.lower[2] = 0.0;
+    range.upper[2] = 0.0;
+    let mut kin = Kinematics::new(&arm_model);
+    let base = Posture::zero();
+    let max = scan(
+        &mut kin,
+        &base,
+        Side::Right,
+        [0, 1, 2, 3],
+        &muscles,
+        &range,
+        &DEFAULT_GRID,
+        &mut [],
+    )?
+    .max;
+    let deg = |d: [f32; 5]| SVector::from(d.map(f32::to_radians));
+    let tool = Tool::new(3.4, Vector3::zeros())?;
+    let limits = TorqueLimits::sagittal();
+    let mut p = Problem::new(
+        &model,
+        &sesc,
+        Side::Right,
+        tool,
+        Stance::Single(Side::Right),
+        limits,
+    );
+    p.lower = deg([-20.0, 0.0, -30.0, 0.0, 10.0]);
+    p.upper = deg([90.0, 120.0, 30.0, 90.0, 120.0]);
+    p.part_box = Some(PartBox {
+        lower: Vector3::new(0.25, -1.0, 0.8),
+        upper: Vector3::new(0.7, 1.0, 1.5),
+    });
+    p.capacity = Some(ArmCapacity {
+        model: &arm_model,
+        muscles: &muscles,
+        joints: ArmCapacity::<f32>::SAGITTAL,
+        max,
+        term: CapacityTerm::AtLeast(0.8),
+    });
+    let start = Posture::standing(&model, Side::Right, &deg([10.0, 20.0, 10.0, 45.0, 90.0]))?;
+    let mut opt = Optimizer::<f32, 5, 8>::new(Settings::default())?;
+    let s = opt.solve(&p, &start, Start::Cold)?;
+    let converged = s.status == ergo_core::optimal_posture::Status::Converged && s.info.feasible;
+    Ok((
+        s.before.objective,
+        s.after.objective,
+        s.after.capacity.unwrap_or(0.0),
+        s.info.iterations,
+        converged,
+    ))
+}
+
 #[entry]
 fn main() -> ! {
     let result = core::hint::black_box(shoulder_overloading());
@@ -158,7 +227,23 @@ fn main() -> ! {
             false
         }
     };
-    debug::exit(if ok && capacity && balanced {
+    let optimised = match core::hint::black_box(posture_optimisation()) {
+        Ok((before, after, m, iterations, converged)) => {
+            hprintln!(
+                "posture optimisation: objective {} -> {} in {} iterations, M̃ {}",
+                before,
+                after,
+                iterations,
+                m
+            );
+            converged && (after - POSTURE_OPTIMUM).abs() < 1e-3 * POSTURE_OPTIMUM && m >= 0.8 - 1e-4
+        }
+        Err(e) => {
+            hprintln!("posture optimisation failed: {}", e);
+            false
+        }
+    };
+    debug::exit(if ok && capacity && balanced && optimised {
         debug::EXIT_SUCCESS
     } else {
         debug::EXIT_FAILURE
@@ -172,6 +257,10 @@ fn main() -> ! {
 /// distance of the 1.80 m subject: 3.4 × 9.81 × (0.146 + 0.3624 × 0.108) × 1.80,
 /// as the host prints it in f64 (`cargo run -p ergo-examples --bin polishing`).
 const EXPECTED: f32 = 11.115_239;
+
+/// The optimum's objective on the host in f32
+/// (`cargo bench -p ergo-core --bench icount -- posture f32 report`).
+const POSTURE_OPTIMUM: f32 = 18.081_793;
 
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
