@@ -75,6 +75,7 @@ fn compare<const N: usize, const M: usize>(
     problem.seeds = &seeds;
     let mut opt = Optimizer::<f64, N, M>::new(settings).expect("optimiser");
     let (mut compared, mut better, mut worse) = (0, 0, 0);
+    let (mut unreferenced, mut feasible_alone) = (0, 0);
     for (i, c) in r.cases.iter().enumerate() {
         let start = Posture::standing(model, Side::Right, &SVector::from_column_slice(&c.start))
             .expect("start");
@@ -92,6 +93,8 @@ fn compare<const N: usize, const M: usize>(
             .filter(|r| r.feasible)
             .min_by(|a, b| a.objective.total_cmp(&b.objective))
         else {
+            unreferenced += 1;
+            feasible_alone += usize::from(sol.info.feasible);
             continue;
         };
         assert!(
@@ -99,6 +102,7 @@ fn compare<const N: usize, const M: usize>(
             "case {i}: {:?} {:?}",
             sol.status, sol.info
         );
+
         let f = sol.after.objective;
         if f > best.objective * 1.01 + 1e-9 {
             println!(
@@ -130,6 +134,9 @@ fn compare<const N: usize, const M: usize>(
     }
     println!(
         "{compared} cases compared: ergo more than 1 % better in {better}, more than 1 % worse in {worse}"
+    );
+    println!(
+        "{unreferenced} cases without a feasible reference: ergo feasible in {feasible_alone}"
     );
     assert!(
         worse <= tolerated,
