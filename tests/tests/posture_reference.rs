@@ -1,10 +1,10 @@
-//! The posture optimiser against scipy's SLSQP on the same problems built
+//! The posture optimiser against scipy's SLSQP and IPOPT on the same problems built
 //! with Pinocchio (`tests/refgen/posture_ref.py` for the sagittal model,
 //! `tests/refgen/posture_whole_body_ref.py` for the whole body standing on
 //! both feet; data in `tests/data/posture/`): from 50 start postures each,
 //! ergo's optimum is feasible, and its objective is within 1 % of the
 //! reference's or better wherever the reference found a feasible optimum:
-//! in every case on the sagittal model, in all but 6 of 21 on the whole body.
+//! in every case on the sagittal model, in all but 7 of 24 on the whole body.
 
 use ergo_core::cop::Stance;
 use ergo_core::kinematics::Posture;
@@ -219,15 +219,15 @@ fn optima_match_scipy_slsqp_on_the_whole_body_problem() {
     });
     // 100 iterations per start: the default 30 leaves 5 of the 50 starts a
     // few 1e-6 short of feasibility. The issue's target is "within 1 % in
-    // every case"; the local SQP ends in a worse local optimum than SLSQP in
-    // 6 of the 21 comparable cases today (and better in 9). In each of the
-    // 6, started from SLSQP's optimum it converges there with the same
-    // objective: the models agree, the seeds miss that basin. This bound
-    // guards that state until the target is met.
+    // every case"; the local SQP ends in a worse local optimum than the best
+    // of SLSQP and IPOPT in 7 of the 24 comparable cases today (and better in
+    // 10). In each of the 7, started from the reference optimum it converges
+    // there with the same objective: the models agree, the seeds miss that
+    // basin. This bound guards that state until the target is met.
     let settings = Settings {
         max_iterations: 100,
         ..Settings::default()
     };
-    let (compared, _) = compare::<{ whole_body::JOINTS }, 20>(&r, &model, &p, settings, 6);
+    let (compared, _) = compare::<{ whole_body::JOINTS }, 20>(&r, &model, &p, settings, 7);
     assert!(compared >= 20, "{compared}");
 }
