@@ -115,14 +115,13 @@ fn compare<const N: usize, const M: usize>(
             );
             worse += 1;
             // Same problem, another basin: from the reference's optimum
-            // ergo converges there, to the same objective.
+            // ergo converges there (or lower).
             let mut from = problem;
             let q = [SVector::<f64, N>::from_column_slice(&best.q)];
             from.seeds = &q;
             let r = opt.solve(&from, &start, Start::Cold).expect("solve");
             assert!(
-                r.info.feasible
-                    && (r.after.objective - best.objective).abs() <= 1e-6 * best.objective,
+                r.info.feasible && r.after.objective <= best.objective * (1.0 + 1e-6),
                 "case {i}: {:?}",
                 r.info
             );
