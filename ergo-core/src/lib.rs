@@ -22,6 +22,18 @@
 //! | tools and interaction wrenches at the hands | [`load`] |
 //! | overloading joint torques ΔΓ (eq. 6-8) | [`overloading`] |
 //!
+//! # Capacity, decision and anticipation
+//!
+//! | step | module |
+//! |---|---|
+//! | manipulability and its velocity and force ellipsoids (peternel2021 eq. 10-12) | [`manipulability`] |
+//! | the ten-muscle Hill arm and muscular manipulability (kim2021 eq. 16-18) | [`muscle`] |
+//! | the workspace scan of the capacity ratio and its lookup map | [`workspace`] |
+//! | arm joint fatigue and endurance time (peternel2021 eq. 7-9) | [`fatigue`] |
+//! | the allocation-free dual active-set QP | [`qp`] |
+//! | the hand-load QP (vanderspaa2020 eq. 1, Table II) | [`handload`] |
+//! | ergonomic posture optimisation, SQP over the QP (kim2021 eq. 9-15, 19) | [`optimal_posture`] |
+//!
 //! # Conventions
 //!
 //! SI units; world and base frames right-handed with x forward, y left, z up;
