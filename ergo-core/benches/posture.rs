@@ -7,44 +7,60 @@
 
 use std::hint::black_box;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
+use ergo_core::Real;
+use ergo_core::optimal_posture::{Optimizer, Problem};
 use ergo_core::presets::{sagittal, whole_body};
 
 mod workloads;
 use workloads::posture::*;
+
+type Group<'a> = BenchmarkGroup<'a, WallTime>;
+
+/// A cold optimisation of `p` from the setup's start.
+fn bench_cold<T: Real, const N: usize, const M: usize>(
+    g: &mut Group<'_>,
+    name: &str,
+    s: &Setup<T, N>,
+    p: &Problem<'_, T, N>,
+    opt: &mut Optimizer<T, N, M>,
+) {
+    g.bench_function(name, |b| b.iter(|| cold(opt, p, black_box(&s.start))));
+}
+
+/// Warm re-optimisations of `p`, the worker alternating between the start
+/// and the moved posture.
+fn bench_warm<T: Real, const N: usize, const M: usize>(
+    g: &mut Group<'_>,
+    s: &Setup<T, N>,
+    p: &Problem<'_, T, N>,
+    opt: &mut Optimizer<T, N, M>,
+) {
+    let _ = cold(opt, p, &s.start);
+    let mut flip = false;
+    g.bench_function("warm", |b| {
+        b.iter(|| {
+            flip = !flip;
+            warm(opt, p, black_box(if flip { &s.moved } else { &s.start }))
+        })
+    });
+}
 
 fn benches(c: &mut Criterion) {
     let s = Setup::<f64, { sagittal::JOINTS }>::sagittal();
     let mut g = c.benchmark_group("posture_sagittal_f64");
     let (plain, seeded) = (s.problem(false), s.problem(true));
     let mut opt = optimizer::<f64, { sagittal::JOINTS }, SAGITTAL_ROWS>();
-    g.bench_function("cold", |b| {
-        b.iter(|| cold(&mut opt, &plain, black_box(&s.start)))
-    });
-    g.bench_function("cold_3_seeds", |b| {
-        b.iter(|| cold(&mut opt, &seeded, black_box(&s.start)))
-    });
-    let _ = cold(&mut opt, &plain, &s.start);
-    let mut flip = false;
-    g.bench_function("warm", |b| {
-        b.iter(|| {
-            flip = !flip;
-            warm(
-                &mut opt,
-                &plain,
-                black_box(if flip { &s.moved } else { &s.start }),
-            )
-        })
-    });
+    bench_cold(&mut g, "cold", &s, &plain, &mut opt);
+    bench_cold(&mut g, "cold_3_seeds", &s, &seeded, &mut opt);
+    bench_warm(&mut g, &s, &plain, &mut opt);
     g.finish();
 
     let s = Setup::<f32, { sagittal::JOINTS }>::sagittal();
     let mut g = c.benchmark_group("posture_sagittal_f32");
-    let plain = s.problem(false);
     let mut opt = optimizer::<f32, { sagittal::JOINTS }, SAGITTAL_ROWS>();
-    g.bench_function("cold", |b| {
-        b.iter(|| cold(&mut opt, &plain, black_box(&s.start)))
-    });
+    bench_cold(&mut g, "cold", &s, &s.problem(false), &mut opt);
     g.finish();
 
     let w = Setup::<f64, { whole_body::JOINTS }>::whole_body();
@@ -52,21 +68,8 @@ fn benches(c: &mut Criterion) {
     g.sample_size(20);
     let plain = w.problem(false);
     let mut opt = optimizer::<f64, { whole_body::JOINTS }, WHOLE_BODY_ROWS>();
-    g.bench_function("cold", |b| {
-        b.iter(|| cold(&mut opt, &plain, black_box(&w.start)))
-    });
-    let _ = cold(&mut opt, &plain, &w.start);
-    let mut flip = false;
-    g.bench_function("warm", |b| {
-        b.iter(|| {
-            flip = !flip;
-            warm(
-                &mut opt,
-                &plain,
-                black_box(if flip { &w.moved } else { &w.start }),
-            )
-        })
-    });
+    bench_cold(&mut g, "cold", &w, &plain, &mut opt);
+    bench_warm(&mut g, &w, &plain, &mut opt);
     g.finish();
 }
 

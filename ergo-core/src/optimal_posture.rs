@@ -547,7 +547,8 @@ pub enum Status {
     /// A KKT point: the QP step vanished at a feasible iterate.
     Converged,
     /// The iteration budget ran out; the posture is the best feasible
-    /// iterate if [`Info::feasible`], else the least violating one.
+    /// iterate if [`Info::feasible`], else the last iterate of the least
+    /// violating start.
     BudgetExhausted,
     /// No step reduced the merit function at a feasible point that is not
     /// yet stationary to the tolerance: stationary to rounding.
