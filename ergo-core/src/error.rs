@@ -84,6 +84,14 @@ pub enum Input {
     Activation(usize),
     /// A setting of the posture optimiser, by name.
     Optimiser(&'static str),
+    /// A robot pose (TCP or base placement).
+    RobotPose,
+    /// A position of the co-manipulated part.
+    Part,
+    /// The robot side of the shared workspace.
+    Workspace,
+    /// A setting of the task state machine, by name.
+    Task(&'static str),
 }
 
 impl fmt::Display for Input {
@@ -127,6 +135,10 @@ impl fmt::Display for Input {
             Input::Muscle(s, i) => write!(f, "`{s}` of muscle {i}"),
             Input::Activation(i) => write!(f, "activation of muscle {i}"),
             Input::Optimiser(s) => write!(f, "optimiser setting `{s}`"),
+            Input::RobotPose => f.write_str("robot pose"),
+            Input::Part => f.write_str("part position"),
+            Input::Workspace => f.write_str("robot workspace box"),
+            Input::Task(s) => write!(f, "task setting `{s}`"),
         }
     }
 }

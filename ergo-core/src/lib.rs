@@ -80,6 +80,7 @@ pub mod environment;
 pub mod error;
 pub mod fatigue;
 pub mod handload;
+pub mod handover;
 pub mod identification;
 pub mod kalman;
 pub mod kinematics;
@@ -95,6 +96,7 @@ pub mod presets;
 pub mod qp;
 mod real;
 pub mod sesc;
+pub mod task;
 pub mod workspace;
 
 pub use error::{Error, Input};

@@ -181,6 +181,13 @@ impl<T: Real, const N: usize> Receiver<T, N> {
         self.socket.local_addr()
     }
 
+    /// Maps the samples from now on with `mapping` (for example the
+    /// sagittal mapping of the other side after a hand change); the latest
+    /// state keeps the mapping it was made with.
+    pub fn set_mapping(&mut self, mapping: Mapping<T, N>) {
+        self.mapping = mapping;
+    }
+
     /// The counters.
     pub fn stats(&self) -> ReceiverStats {
         self.stats
