@@ -84,6 +84,8 @@ pub enum Input {
     Activation(usize),
     /// A setting of the posture optimiser, by name.
     Optimiser(&'static str),
+    /// An input or setting of a robot-side control kernel, by name.
+    Control(&'static str),
 }
 
 impl fmt::Display for Input {
@@ -127,6 +129,7 @@ impl fmt::Display for Input {
             Input::Muscle(s, i) => write!(f, "`{s}` of muscle {i}"),
             Input::Activation(i) => write!(f, "activation of muscle {i}"),
             Input::Optimiser(s) => write!(f, "optimiser setting `{s}`"),
+            Input::Control(s) => write!(f, "control input `{s}`"),
         }
     }
 }

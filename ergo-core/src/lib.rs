@@ -34,6 +34,15 @@
 //! | the hand-load QP (vanderspaa2020 eq. 1, Table II) | [`handload`] |
 //! | ergonomic posture optimisation, SQP over the QP (kim2021 eq. 9-15, 19) | [`optimal_posture`] |
 //!
+//! # Robot-side control (kim2019)
+//!
+//! | step | module |
+//! |---|---|
+//! | Cartesian impedance with double-diagonalisation damping and a null-space posture task (kim2019 eq. 8-10) | [`impedance`] |
+//! | quintic rest-to-rest pose trajectories | [`trajectory`] |
+//! | retargeting after a worker displacement (dead zone, delay) | [`retarget`] |
+//! | external end-effector wrench through the pseudo-inverse of Jᵀ, and the push detector | [`contact_force`] |
+//!
 //! # Conventions
 //!
 //! SI units; world and base frames right-handed with x forward, y left, z up;
@@ -75,12 +84,14 @@
 //! ```
 
 pub mod anthropometry;
+pub mod contact_force;
 pub mod cop;
 pub mod environment;
 pub mod error;
 pub mod fatigue;
 pub mod handload;
 pub mod identification;
+pub mod impedance;
 pub mod kalman;
 pub mod kinematics;
 pub mod linalg;
@@ -94,7 +105,9 @@ pub mod polygon;
 pub mod presets;
 pub mod qp;
 mod real;
+pub mod retarget;
 pub mod sesc;
+pub mod trajectory;
 pub mod workspace;
 
 pub use error::{Error, Input};
