@@ -461,22 +461,22 @@ pub mod alloc_count {
 
     use std::alloc::{GlobalAlloc, Layout, System};
     use std::cell::Cell;
-    use std::sync::atomic::{AtomicUsize, Ordering};
 
     /// The allocator: the system's, counting.
     #[derive(Debug)]
     pub struct Counting;
 
-    static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
     thread_local! {
         static ARMED: Cell<bool> = const { Cell::new(false) };
+        // Per thread, so that tests running in parallel do not count each other's allocations.
+        static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
     }
 
     // SAFETY: every call forwards to the system allocator unchanged.
     unsafe impl GlobalAlloc for Counting {
         unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
             if ARMED.with(Cell::get) {
-                ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+                ALLOCATIONS.with(|n| n.set(n.get() + 1));
             }
             // SAFETY: forwarding the caller's layout to the system allocator.
             unsafe { System.alloc(layout) }
@@ -490,11 +490,11 @@ pub mod alloc_count {
     /// Runs `f` and returns its result with the number of allocations it
     /// made on this thread.
     pub fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = ALLOCATIONS.with(Cell::get);
         ARMED.with(|a| a.set(true));
         let r = f();
         ARMED.with(|a| a.set(false));
-        (r, ALLOCATIONS.load(Ordering::SeqCst) - before)
+        (r, ALLOCATIONS.with(Cell::get) - before)
     }
 }
 

@@ -216,3 +216,44 @@ fn posture_optimisation_does_not_allocate() {
     });
     assert_eq!(n, 0, "the posture optimiser allocated");
 }
+
+#[test]
+fn control_kernels_do_not_allocate() {
+    use ergo_core::contact_force::{PushDetector, external_wrench};
+    use ergo_core::impedance::{Impedance, ImpedanceGains, ImpedanceInput, cartesian_inertia};
+    use ergo_core::retarget::Retarget;
+    use ergo_core::trajectory::PoseTrajectory;
+    use nalgebra::{Isometry3, SMatrix};
+
+    let j = SMatrix::<f64, 6, 7>::from_fn(|r, c| if r == c { 1.0 } else { 0.1 * (r + c) as f64 });
+    let m = SMatrix::<f64, 7, 7>::from_fn(|r, c| if r == c { 2.0 } else { 0.05 });
+    let (_, n) = counted(|| {
+        let start = Isometry3::translation(0.5, 0.0, 0.4);
+        let goal = Isometry3::translation(0.5, 0.2, 0.5);
+        let traj =
+            PoseTrajectory::with_speed_limits(start, goal, 0.25, 0.5, 1.0).expect("trajectory");
+        let desired = traj.sample(0.7);
+        let imp = Impedance::<f64, 7>::new(ImpedanceGains::default()).expect("gains");
+        let q = SVector::from_fn(|i, _| 0.1 * i as f64);
+        let out = imp
+            .torques(&ImpedanceInput {
+                jacobian: &j,
+                mass_matrix: &m,
+                actual: &start,
+                desired: &desired.pose,
+                desired_twist: &desired.twist,
+                q: &q,
+                qd: &q,
+                q_null: &SVector::zeros(),
+            })
+            .expect("τ");
+        let lambda = cartesian_inertia(&j, &m).expect("Λ");
+        let f = external_wrench(&j, &out.torque, 0.01).expect("F");
+        let mut push = PushDetector::default();
+        let mut retarget = Retarget::default();
+        let fired = push.update(0.0, &f);
+        let new = retarget.update(0.0, Vector3::zeros());
+        std::hint::black_box((out, lambda, fired, new));
+    });
+    assert_eq!(n, 0, "a control kernel allocated");
+}
