@@ -1,5 +1,5 @@
 //! Cartesian impedance control of a redundant torque-controlled arm
-//! (kim2019 eq. 8-10, after Albu-Schäffer et al. 2003, ref. [30]).
+//! (kim2019 eq. 8-10, after Albu-Schäffer et al. 2003, ref. 30).
 //!
 //! The commanded joint torques of the arm are the interaction part of the
 //! external torques of kim2019 eq. 8, `τ_ext = Jᵀ F_c + τ_st`:
@@ -17,7 +17,7 @@
 //! - a null-space posture task `τ_st = N (K_n (q_null − q) − D_n q̇)`.
 //!
 //! **Null-space projection.** kim2019 names a "stiffness-consistent
-//! projection [31]" (Dietrich, Ott, Albu-Schäffer 2015) without giving its
+//! projection \[31\]" (Dietrich, Ott, Albu-Schäffer 2015) without giving its
 //! weighting. Dietrich et al. write the projectors of a task torque as
 //! `N = I − Jᵀ J^{W+ᵀ}` with the weighted pseudo-inverse
 //! `J^{W+} = W⁻¹ Jᵀ (J W⁻¹ Jᵀ)⁻¹`; ergo uses the weighting `W = M`, the
