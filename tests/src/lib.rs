@@ -449,6 +449,61 @@ pub mod fuzz {
             }
         }
     }
+
+    /// Decodes little-endian f64s (missing bytes are zero) into a 6×7
+    /// Jacobian, a 7×7 mass matrix, two poses with unchecked quaternions,
+    /// joint vectors, a twist and a time, and runs every control kernel on
+    /// them: each must return a value or an error, never panic or hang.
+    pub fn control(data: &[u8]) {
+        use ergo_core::contact_force::{PushDetector, external_wrench};
+        use ergo_core::impedance::{Impedance, ImpedanceGains, ImpedanceInput, damping_matrix};
+        use ergo_core::retarget::Retarget;
+        use ergo_core::trajectory::PoseTrajectory;
+        use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+
+        let mut values = data.chunks(8).map(|c| {
+            let mut b = [0u8; 8];
+            b[..c.len()].copy_from_slice(c);
+            f64::from_le_bytes(b)
+        });
+        let mut next = || values.next().unwrap_or(0.0);
+        let j = SMatrix::<f64, 6, 7>::from_fn(|_, _| next());
+        let m = SMatrix::<f64, 7, 7>::from_fn(|_, _| next());
+        let mut pose = || {
+            let t = Translation3::new(next(), next(), next());
+            let q = Quaternion::new(next(), next(), next(), next());
+            Isometry3::from_parts(t, UnitQuaternion::new_unchecked(q))
+        };
+        let (actual, desired) = (pose(), pose());
+        let q = SVector::<f64, 7>::from_fn(|_, _| next());
+        let qd = SVector::<f64, 7>::from_fn(|_, _| next());
+        let q_null = SVector::<f64, 7>::from_fn(|_, _| next());
+        let twist = SVector::<f64, 6>::from_fn(|_, _| next());
+        let (t, v_max, w_max, t_min) = (next(), next(), next(), next());
+        let imp = Impedance::<f64, 7>::new(ImpedanceGains::default()).expect("default gains");
+        let _ = imp.torques(&ImpedanceInput {
+            jacobian: &j,
+            mass_matrix: &m,
+            actual: &actual,
+            desired: &desired,
+            desired_twist: &twist,
+            q: &q,
+            qd: &qd,
+            q_null: &q_null,
+        });
+        let square = j.fixed_columns::<6>(0).into_owned();
+        let _ = damping_matrix(&square, &square.transpose(), t);
+        let _ = external_wrench(&j, &q, t);
+        if let Ok(traj) = PoseTrajectory::with_speed_limits(actual, desired, v_max, w_max, t_min) {
+            let _ = traj.sample(t);
+        }
+        let mut r = Retarget::<f64>::default();
+        let _ = r.update(t, Vector3::new(twist[0], twist[1], twist[2]));
+        let _ = r.update(v_max, Vector3::new(twist[3], twist[4], twist[5]));
+        let mut p = PushDetector::default();
+        let _ = p.update(t, &twist);
+        let _ = p.update(w_max, &twist);
+    }
 }
 
 #[allow(unsafe_code)]

@@ -368,3 +368,16 @@ fn bad_input_is_refused() {
     assert_eq!(r.update(0.0, Vector3::zeros()), Some(Vector3::zeros()));
     assert!(PushDetector::new(Vector3::zeros(), 15.0, 0.3).is_err());
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// Arbitrary floats (NaN, infinities, huge values, non-unit quaternions)
+    /// give results or errors, never a panic or a hang
+    /// (`ergo_tests::fuzz::control`, also the `control` fuzz target).
+    #[test]
+    fn arbitrary_floats_never_panic(v in prop::collection::vec(any::<f64>(), 42 + 49 + 14 + 21 + 6 + 4)) {
+        let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+        ergo_tests::fuzz::control(&bytes);
+    }
+}

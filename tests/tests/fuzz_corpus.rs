@@ -12,3 +12,15 @@ fn qp_corpus() {
     }
     assert!(n >= 5, "{n} inputs in {}", dir.display());
 }
+
+#[test]
+fn control_corpus() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../fuzz/corpus/control");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).expect("corpus") {
+        let data = std::fs::read(entry.expect("entry").path()).expect("input");
+        ergo_tests::fuzz::control(&data);
+        n += 1;
+    }
+    assert!(n >= 5, "{n} inputs in {}", dir.display());
+}
