@@ -17,9 +17,9 @@
 //! - a null-space posture task `τ_st = N (K_n (q_null − q) − D_n q̇)`.
 //!
 //! **Null-space projection.** kim2019 names a "stiffness-consistent
-//! projection \[31\]" (Dietrich, Ott, Albu-Schäffer 2015) without giving its
-//! weighting. Dietrich et al. write the projectors of a task torque as
-//! `N = I − Jᵀ J^{W+ᵀ}` with the weighted pseudo-inverse
+//! projection \[31\]" (Dietrich, Ott, Albu-Schäffer 2015, not in `papers/`)
+//! without giving its weighting. That overview writes the projectors of a
+//! task torque as `N = I − Jᵀ J^{W+ᵀ}` with the weighted pseudo-inverse
 //! `J^{W+} = W⁻¹ Jᵀ (J W⁻¹ Jᵀ)⁻¹`; ergo uses the weighting `W = M`, the
 //! dynamically consistent projector `N = I − Jᵀ J̄ᵀ` with
 //! `J̄ = M⁻¹ Jᵀ Λ`. It is the one under which the null-space torque causes

@@ -28,7 +28,6 @@
 //! assert_eq!(r.update(10.0, moved), None); // timer starts
 //! assert_eq!(r.update(12.9, moved), None);
 //! assert_eq!(r.update(13.0, moved), Some(moved)); // 3 s outside
-//! # Ok::<(), ergo_core::Error>(())
 //! ```
 
 use nalgebra::Vector3;
