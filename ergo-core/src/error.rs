@@ -92,6 +92,8 @@ pub enum Input {
     Workspace,
     /// A setting of the task state machine, by name.
     Task(&'static str),
+    /// An input or setting of a robot-side control kernel, by name.
+    Control(&'static str),
 }
 
 impl fmt::Display for Input {
@@ -139,6 +141,7 @@ impl fmt::Display for Input {
             Input::Part => f.write_str("part position"),
             Input::Workspace => f.write_str("robot workspace box"),
             Input::Task(s) => write!(f, "task setting `{s}`"),
+            Input::Control(s) => write!(f, "control input `{s}`"),
         }
     }
 }

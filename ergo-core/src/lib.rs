@@ -34,6 +34,17 @@
 //! | the hand-load QP (vanderspaa2020 eq. 1, Table II) | [`handload`] |
 //! | ergonomic posture optimisation, SQP over the QP (kim2021 eq. 9-15, 19) | [`optimal_posture`] |
 //!
+//! # Robot-side control (kim2019)
+//!
+//! | step | module |
+//! |---|---|
+//! | Cartesian impedance with double-diagonalisation damping and a null-space posture task (kim2019 eq. 8-10) | [`impedance`] |
+//! | quintic rest-to-rest pose trajectories | [`trajectory`] |
+//! | retargeting after a worker displacement (dead zone, delay) | [`retarget`] |
+//! | external end-effector wrench through the pseudo-inverse of Jᵀ, and the push detector | [`contact_force`] |
+//! | the robot's part target from the optimised posture (kim2021 §3.2) | [`handover`] |
+//! | the task state machine of kim2019 Fig. 4, with its reaction to each fault | [`task`] |
+//!
 //! # Conventions
 //!
 //! SI units; world and base frames right-handed with x forward, y left, z up;
@@ -75,6 +86,7 @@
 //! ```
 
 pub mod anthropometry;
+pub mod contact_force;
 pub mod cop;
 pub mod environment;
 pub mod error;
@@ -82,6 +94,7 @@ pub mod fatigue;
 pub mod handload;
 pub mod handover;
 pub mod identification;
+pub mod impedance;
 pub mod kalman;
 pub mod kinematics;
 pub mod linalg;
@@ -95,8 +108,10 @@ pub mod polygon;
 pub mod presets;
 pub mod qp;
 mod real;
+pub mod retarget;
 pub mod sesc;
 pub mod task;
+pub mod trajectory;
 pub mod workspace;
 
 pub use error::{Error, Input};
