@@ -84,6 +84,14 @@ pub enum Input {
     Activation(usize),
     /// A setting of the posture optimiser, by name.
     Optimiser(&'static str),
+    /// Velocity `q̇[i]` of joint `i`.
+    JointVelocity(usize),
+    /// The TCP frame of a robot tool (pose in the flange frame).
+    ToolFrame,
+    /// The target pose of an inverse-kinematics problem.
+    IkTarget,
+    /// A setting of an inverse-kinematics solver, by name.
+    IkSetting(&'static str),
 }
 
 impl fmt::Display for Input {
@@ -127,6 +135,10 @@ impl fmt::Display for Input {
             Input::Muscle(s, i) => write!(f, "`{s}` of muscle {i}"),
             Input::Activation(i) => write!(f, "activation of muscle {i}"),
             Input::Optimiser(s) => write!(f, "optimiser setting `{s}`"),
+            Input::JointVelocity(i) => write!(f, "joint velocity q̇[{i}]"),
+            Input::ToolFrame => f.write_str("tool frame"),
+            Input::IkTarget => f.write_str("IK target pose"),
+            Input::IkSetting(s) => write!(f, "IK setting `{s}`"),
         }
     }
 }

@@ -33,6 +33,7 @@
 //! | the allocation-free dual active-set QP | [`qp`] |
 //! | the hand-load QP (vanderspaa2020 eq. 1, Table II) | [`handload`] |
 //! | ergonomic posture optimisation, SQP over the QP (kim2021 eq. 9-15, 19) | [`optimal_posture`] |
+//! | LBR iiwa 14 kinematics, dynamics and inverse kinematics for kim2019's torque-controlled arm | [`iiwa`] |
 //!
 //! # Conventions
 //!
@@ -81,6 +82,7 @@ pub mod error;
 pub mod fatigue;
 pub mod handload;
 pub mod identification;
+pub mod iiwa;
 pub mod kalman;
 pub mod kinematics;
 pub mod linalg;

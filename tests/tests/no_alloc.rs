@@ -216,3 +216,28 @@ fn posture_optimisation_does_not_allocate() {
     });
     assert_eq!(n, 0, "the posture optimiser allocated");
 }
+
+#[test]
+fn iiwa_kernels_do_not_allocate() {
+    use ergo_core::iiwa::{Iiwa14, IkSettings};
+    use nalgebra::Isometry3;
+    let q = SVector::<f64, 7>::from([0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1]);
+    let (_, n) = counted(|| {
+        let arm = Iiwa14::<f64>::new()
+            .with_tool(Isometry3::translation(0.0, 0.0, 0.1), 1.0, Vector3::zeros())
+            .expect("tool");
+        let target = arm.forward_kinematics(&q).expect("fk");
+        let _ = arm.jacobian(&q).expect("jacobian");
+        let _ = arm.mass_matrix(&q).expect("mass");
+        let _ = arm.gravity_torques(&q, &Vector3::new(0.0, 0.0, -9.81));
+        let _ = arm.coriolis_torques(&q, &q).expect("coriolis");
+        let seed = q.add_scalar(0.1);
+        let _ = arm
+            .inverse_kinematics(&target, &seed, &IkSettings::default())
+            .expect("ik");
+        // And the f32 path.
+        let arm = Iiwa14::<f32>::new();
+        let _ = arm.mass_matrix(&q.cast()).expect("mass");
+    });
+    assert_eq!(n, 0, "an iiwa kernel allocated");
+}
