@@ -23,12 +23,36 @@
 //!   FAIR if `a ≥ 0.4` and `l ≤ 2P`, POOR otherwise (also while fewer than
 //!   10 cycles have been seen). GOOD survives 10 % loss plus a few percent
 //!   of other faults, so a faulty link is still exercised in command mode;
-//! - moves the joints with a first-order model `q̇ = (q_cmd − q)/τ` towards
-//!   the command (the client's position in COMMANDING_ACTIVE, else the
-//!   interpolator's, which holds the start pose), `q_cmd` clamped to the LBR
-//!   iiwa 14 joint limits; it reports measured and commanded positions and
-//!   the commanded torques. No gravity model: measured torque equals the
-//!   commanded additional torque, external torque is zero.
+//! - moves the joints. In position control (every mode but TORQUE, and
+//!   outside COMMANDING_ACTIVE) with a first-order model
+//!   `q̇ = (q_cmd − q)/τ` towards the command (the client's position in
+//!   COMMANDING_ACTIVE, else the interpolator's, which holds the start
+//!   pose), `q_cmd` clamped to the LBR iiwa 14 joint limits. In a TORQUE
+//!   overlay in COMMANDING_ACTIVE, as FRI's joint impedance mode with
+//!   stiffness and damping set to zero (kim2019, Experimental Setup:
+//!   torque commands over FRI at 500 Hz, "setting the stiffness and
+//!   damping gains of the FRI's default joint impedance controller to
+//!   zeros"), by rigid-body dynamics of [`SimConfig::robot`]
+//!   ([`ergo_core::iiwa::Iiwa14`]):
+//!   `M(q) q̈ + C(q, q̇) q̇ = τ_cmd + τ_ext − D_f q̇`. The controller
+//!   compensates the gravity of arm and payload internally, as KUKA's does,
+//!   so `g(q)` cancels; `τ_cmd` is the client's additional torque clamped to
+//!   the torque limits, `τ_ext = Jᵀ w_ext` the torque of the external wrench
+//!   ([`ExternalForce`]) and `D_f` a viscous joint friction
+//!   ([`SimConfig::friction`]). Each cycle is integrated in
+//!   [`SimConfig::substeps`] steps of semi-implicit Euler with the friction
+//!   taken implicitly, `(M + h D_f) q̇⁺ = M q̇ + h (τ_cmd + τ_ext − C q̇)`,
+//!   `q⁺ = q + h q̇⁺` (stable for any friction); the joint limits are hard
+//!   stops (position clamped, velocity zeroed);
+//! - reports the measured position, the commanded torque (the clamped
+//!   client torque the controller applied), the external torque estimate
+//!   `Jᵀ w_ext` (plus optional uniform noise, seeded) and the measured
+//!   torque `τ_cmd + g(q) + τ_ext`, the joint torque a sensor reads with
+//!   gravity held by the controller and the external torque in the sign
+//!   convention that adds it to the commanded one (KUKA does not publish
+//!   its convention). The external wrench acts in every mode; in position
+//!   control it only shows up in the reported torques (the position
+//!   controller is stiff).
 //!
 //! Fault injection acts on the controller → client datagrams ([`Faults`]):
 //! loss, corruption (one bit flipped), duplication, reordering (a datagram is
@@ -40,17 +64,19 @@
 
 use std::collections::VecDeque;
 use std::net::{SocketAddr, UdpSocket};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, Sender};
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use ergo_core::iiwa::Iiwa14;
 use ergo_fri::krc::{self, CmdRepr, KrcQuality, KrcState, MsrRepr};
 use ergo_fri::{
     ClientCommandMode, Command, ControlMode, DriveState, Joints, Monitoring, OperationMode,
     OverlayType, Quality, SafetyState, SessionState, Version, Wrench,
 };
+use nalgebra::{SMatrix, SVector, Vector3};
 
 /// Consecutive mirroring replies COMMANDING_WAIT needs before ACTIVE.
 pub const SYNC_CYCLES: u32 = 5;
@@ -129,11 +155,30 @@ pub struct SimConfig {
     pub faults: Faults,
     /// First monitoring sequence counter (the real start is UNKNOWN).
     pub first_sequence: u32,
+    /// The arm with its tool (TCP and payload) for the torque-mode dynamics
+    /// and the reported torques.
+    pub robot: Iiwa14<f64>,
+    /// Viscous joint friction `D_f` of the torque-mode dynamics (N·m·s/rad,
+    /// every joint).
+    pub friction: f64,
+    /// Integration steps per cycle of the torque-mode dynamics (≥ 1).
+    pub substeps: u32,
+    /// Amplitude (N·m) of the uniform noise on the reported external torque.
+    pub external_torque_noise: f64,
 }
+
+/// Standard gravity (m/s², ISO 80000-3), along −z of the robot base.
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
+/// The joint damping of the iiwa_stack description
+/// (`iiwa_description/urdf/iiwa14.xacro`, `joint_damping`), N·m·s/rad.
+pub const IIWA_STACK_JOINT_DAMPING: f64 = 0.5;
 
 impl SimConfig {
     /// A fault-free run speaking `wire` to `client` for `cycles` cycles:
-    /// 1 ms period, receive multiplier 1, τ = 20 ms, no overlay.
+    /// 1 ms period, receive multiplier 1, τ = 20 ms, no overlay; the bare
+    /// arm (TCP at the flange, no payload), friction
+    /// [`IIWA_STACK_JOINT_DAMPING`], 10 substeps (100 µs at 1 ms), no noise.
     pub fn new(wire: Wire, client: SocketAddr, cycles: u64) -> Self {
         Self {
             wire,
@@ -147,6 +192,33 @@ impl SimConfig {
             start: [0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0],
             faults: Faults::default(),
             first_sequence: 0,
+            robot: Iiwa14::new(),
+            friction: IIWA_STACK_JOINT_DAMPING,
+            substeps: 10,
+            external_torque_noise: 0.0,
+        }
+    }
+}
+
+/// A handle on the external wrench acting on the simulated arm, settable
+/// from any thread: force and moment at the TCP, base-frame axes (N, N·m).
+/// A non-finite wrench acts as zero.
+#[derive(Debug, Clone, Default)]
+pub struct ExternalForce(Arc<Mutex<[f64; 6]>>);
+
+impl ExternalForce {
+    /// Sets the wrench `[fx, fy, fz, mx, my, mz]` from the next substep on.
+    pub fn set(&self, wrench: [f64; 6]) {
+        *self.0.lock().unwrap_or_else(|e| e.into_inner()) = wrench;
+    }
+
+    /// The current wrench (zero if it is not finite).
+    pub fn get(&self) -> [f64; 6] {
+        let w = *self.0.lock().unwrap_or_else(|e| e.into_inner());
+        if w.iter().all(|x| x.is_finite()) {
+            w
+        } else {
+            [0.0; 6]
         }
     }
 }
@@ -185,6 +257,11 @@ pub struct CycleLog {
     pub measured: Joints,
     /// Position the controller commanded to its joints this cycle.
     pub commanded: Joints,
+    /// Additional torque the controller applied this cycle (the client's,
+    /// clamped to the torque limits), N·m.
+    pub torque: Joints,
+    /// External torque `Jᵀ w_ext` this cycle (without noise), N·m.
+    pub external_torque: Joints,
     /// Order in which the first intact copy reached the client's socket
     /// (index over all datagrams sent), `None` if no intact copy was sent.
     pub delivered: Option<u64>,
@@ -246,6 +323,7 @@ impl Report {
 #[derive(Debug)]
 pub struct LbrSim {
     addr: SocketAddr,
+    external: ExternalForce,
     stop: Arc<AtomicBool>,
     thread: JoinHandle<std::io::Result<Report>>,
 }
@@ -263,12 +341,35 @@ impl LbrSim {
         if !(config.time_constant_s.is_finite() && config.time_constant_s > 0.0) {
             return invalid("time_constant_s must be finite and positive");
         }
+        if !(config.friction.is_finite() && config.friction >= 0.0) {
+            return invalid("friction must be finite and not negative");
+        }
+        if config.substeps == 0 {
+            return invalid("substeps must be at least 1");
+        }
+        let noise = config.external_torque_noise;
+        if !(noise.is_finite() && noise >= 0.0) {
+            return invalid("external_torque_noise must be finite and not negative");
+        }
         let socket = UdpSocket::bind(config.bind)?;
         let addr = socket.local_addr()?;
         let stop = Arc::new(AtomicBool::new(false));
         let flag = Arc::clone(&stop);
-        let thread = std::thread::spawn(move || Controller::new(config, socket, flag).run());
-        Ok(Self { addr, stop, thread })
+        let external = ExternalForce::default();
+        let wrench = external.clone();
+        let thread =
+            std::thread::spawn(move || Controller::new(config, socket, flag, wrench).run());
+        Ok(Self {
+            addr,
+            external,
+            stop,
+            thread,
+        })
+    }
+
+    /// The handle on the external wrench at the TCP.
+    pub fn external_force(&self) -> ExternalForce {
+        self.external.clone()
     }
 
     /// The controller's address (give it to the client).
@@ -313,6 +414,11 @@ impl Rng {
     fn below(&mut self, n: u64) -> u64 {
         if n == 0 { 0 } else { self.next() % n }
     }
+
+    /// Uniform in `[−a, a]`.
+    fn symmetric(&mut self, a: f64) -> f64 {
+        a * (2.0 * (self.next() >> 11) as f64 / (1u64 << 53) as f64 - 1.0)
+    }
 }
 
 /// Receiver thread: timestamps every datagram from the client on arrival.
@@ -343,6 +449,12 @@ fn receive(
     Ok(())
 }
 
+/// The torques a monitoring message reports.
+struct Torques {
+    measured: Joints,
+    external: Joints,
+}
+
 struct Pending {
     due: Instant,
     bytes: Vec<u8>,
@@ -366,7 +478,12 @@ struct Controller {
     synced: u32,
     overlay: usize,
     q: Joints,
+    qd: Joints,
     q_cmd: Joints,
+    external: ExternalForce,
+    noise: Rng,
+    torque: Joints,
+    external_torque: Joints,
     client_position: Option<Joints>,
     client_torque: Joints,
     last_client_sequence: u32,
@@ -375,7 +492,12 @@ struct Controller {
 }
 
 impl Controller {
-    fn new(config: SimConfig, socket: UdpSocket, stop: Arc<AtomicBool>) -> Self {
+    fn new(
+        config: SimConfig,
+        socket: UdpSocket,
+        stop: Arc<AtomicBool>,
+        external: ExternalForce,
+    ) -> Self {
         let seed = config.faults.seed | 1;
         let start = config.start;
         Self {
@@ -394,7 +516,13 @@ impl Controller {
             synced: 0,
             overlay: 0,
             q: start,
+            qd: [0.0; 7],
             q_cmd: start,
+            external,
+            // A stream of its own, so noise leaves the fault sequence alone.
+            noise: Rng(seed ^ 0x9E37_79B9_7F4A_7C15),
+            torque: [0.0; 7],
+            external_torque: [0.0; 7],
             client_position: None,
             client_torque: [0.0; 7],
             last_client_sequence: 0,
@@ -472,11 +600,95 @@ impl Controller {
         };
         let limits = iiwa14_limits();
         self.q_cmd = core::array::from_fn(|i| target[i].clamp(-limits[i], limits[i]));
-        let dt = f64::from(self.config.send_period_ms) * 1e-3;
+        let max = self.config.robot.torque_max;
+        self.torque = core::array::from_fn(|i| self.client_torque[i].clamp(-max[i], max[i]));
+        let torque_control = self.state == SessionState::CommandingActive
+            && self.mode() == ClientCommandMode::Torque;
+        if torque_control {
+            self.integrate_dynamics();
+        } else {
+            self.follow_position();
+        }
+        self.external_torque = self.joint_torque_of_wrench().into();
+    }
+
+    /// The first-order position model over one cycle.
+    fn follow_position(&mut self) {
+        let dt = self.dt();
         let alpha = 1.0 - (-dt / self.config.time_constant_s).exp();
         for i in 0..7 {
-            self.q[i] += (self.q_cmd[i] - self.q[i]) * alpha;
+            let step = (self.q_cmd[i] - self.q[i]) * alpha;
+            self.q[i] += step;
+            self.qd[i] = step / dt;
         }
+    }
+
+    /// The torque-mode dynamics over one cycle (module docs). If the model
+    /// fails (it cannot for finite joint angles) the arm stops.
+    fn integrate_dynamics(&mut self) {
+        let h = self.dt() / f64::from(self.config.substeps);
+        let tau = SVector::from(self.torque);
+        for _ in 0..self.config.substeps {
+            let Some(qd) = self.dynamics_step(&tau, h) else {
+                self.qd = [0.0; 7];
+                return;
+            };
+            let limits = iiwa14_limits();
+            for i in 0..7 {
+                self.q[i] += h * qd[i];
+                self.qd[i] = qd[i];
+                if self.q[i].abs() >= limits[i] {
+                    self.q[i] = self.q[i].clamp(-limits[i], limits[i]);
+                    self.qd[i] = 0.0;
+                }
+            }
+        }
+    }
+
+    /// `q̇⁺` of one semi-implicit Euler step of length `h`.
+    fn dynamics_step(&self, tau: &SVector<f64, 7>, h: f64) -> Option<SVector<f64, 7>> {
+        let robot = &self.config.robot;
+        let (q, qd) = (SVector::from(self.q), SVector::from(self.qd));
+        let m = robot.mass_matrix(&q).ok()?;
+        let c = robot.coriolis_torques(&q, &qd).ok()?;
+        let ext = self.joint_torque_of_wrench();
+        let a = m + SMatrix::<f64, 7, 7>::identity() * (h * self.config.friction);
+        let rhs = m * qd + (tau + ext - c) * h;
+        a.cholesky().map(|l| l.solve(&rhs))
+    }
+
+    /// `Jᵀ w_ext` at the current joint angles.
+    fn joint_torque_of_wrench(&self) -> SVector<f64, 7> {
+        let w = nalgebra::Vector6::from(self.external.get());
+        let j = self.config.robot.jacobian(&SVector::from(self.q));
+        j.map(|j| j.transpose() * w).unwrap_or_default()
+    }
+
+    /// The measured torque `τ_cmd + g(q) + τ_ext` (module docs).
+    fn measured_torque(&self) -> Joints {
+        let g = Vector3::new(0.0, 0.0, -STANDARD_GRAVITY);
+        let gravity = self
+            .config
+            .robot
+            .gravity_torques(&SVector::from(self.q), &g)
+            .unwrap_or_default();
+        core::array::from_fn(|i| self.torque[i] + gravity[i] + self.external_torque[i])
+    }
+
+    /// The reported external torque: `Jᵀ w_ext` plus the configured noise.
+    fn external_torque_estimate(&mut self) -> Joints {
+        let a = self.config.external_torque_noise;
+        let mut out = self.external_torque;
+        if a > 0.0 {
+            for x in &mut out {
+                *x += self.noise.symmetric(a);
+            }
+        }
+        out
+    }
+
+    fn dt(&self) -> f64 {
+        f64::from(self.config.send_period_ms) * 1e-3
     }
 
     fn compute_quality(&self) -> Quality {
@@ -542,18 +754,24 @@ impl Controller {
             ipo: self.config.start,
             measured: self.q,
             commanded: self.q_cmd,
+            torque: self.torque,
+            external_torque: self.external_torque,
             delivered: None,
         }
     }
 
-    fn monitoring(&self, sequence: u32) -> std::io::Result<Vec<u8>> {
+    fn monitoring(&mut self, sequence: u32) -> std::io::Result<Vec<u8>> {
+        let torques = Torques {
+            measured: self.measured_torque(),
+            external: self.external_torque_estimate(),
+        };
         match self.config.wire {
-            Wire::Sunrise(v) => self.sunrise(v, sequence),
-            Wire::Krc => self.krc(sequence),
+            Wire::Sunrise(v) => self.sunrise(v, sequence, &torques),
+            Wire::Krc => self.krc(sequence, &torques),
         }
     }
 
-    fn sunrise(&self, v: Version, sequence: u32) -> std::io::Result<Vec<u8>> {
+    fn sunrise(&self, v: Version, sequence: u32, t: &Torques) -> std::io::Result<Vec<u8>> {
         let commanding = matches!(
             self.state,
             SessionState::CommandingWait | SessionState::CommandingActive
@@ -584,7 +802,7 @@ impl Controller {
             OperationMode::Automatic,
             control,
         )
-        .set_joint_state(&self.q, &self.client_torque, &self.client_torque, &[0.0; 7])
+        .set_joint_state(&self.q, &t.measured, &self.torque, &t.external)
         .set_timestamp(since_epoch.as_secs() as u32, since_epoch.subsec_nanos())
         .set_ipo(
             commanding.then_some(&self.config.start),
@@ -599,7 +817,7 @@ impl Controller {
         Ok(out)
     }
 
-    fn krc(&self, sequence: u32) -> std::io::Result<Vec<u8>> {
+    fn krc(&self, sequence: u32, t: &Torques) -> std::io::Result<Vec<u8>> {
         let state = match self.state {
             SessionState::CommandingActive => KrcState::Command,
             SessionState::Idle => KrcState::Off,
@@ -624,7 +842,8 @@ impl Controller {
             power: 0x7f,
             msr_jnt_pos: to_f32(&self.q),
             cmd_jnt_pos: to_f32(&self.q_cmd),
-            msr_jnt_trq: to_f32(&self.client_torque),
+            msr_jnt_trq: to_f32(&t.measured),
+            est_ext_jnt_trq: to_f32(&t.external),
             ..MsrRepr::default()
         };
         let mut out = vec![0u8; krc::MSR_LEN];
