@@ -215,7 +215,7 @@ fn torques_beyond_the_limits_are_clamped() {
     for t in &active_replies {
         for i in 0..7 {
             assert!(t[i].abs() <= limits[i], "joint {i} sent {}", t[i]);
-            at_limit += usize::from(t[i].abs() == limits[i]);
+            at_limit += usize::from(limits[i] - t[i].abs() < 1e-12);
         }
     }
     assert!(at_limit > 0, "the session did not clamp");
@@ -258,5 +258,11 @@ fn position_mode_keeps_the_first_order_model() {
         }
     }
     // The force shows up only in the reported external torque.
-    assert!(report.cycles.iter().all(|c| c.external_torque != [0.0; 7]));
+    let robot = Iiwa14::<f64>::new();
+    let w = Vector6::from(wrench);
+    for c in &report.cycles {
+        let expected = robot.jacobian(&vector(&c.measured)).expect("J").transpose() * w;
+        assert!(expected.norm() > 1.0);
+        assert!((vector(&c.external_torque) - expected).amax() < 1e-9);
+    }
 }
