@@ -189,7 +189,8 @@ fn external_force_moves_the_arm_and_is_reported() {
         let sensed = vector(&s.commanded_torque) + gravity + ext;
         assert!((vector(&s.measured_torque) - sensed).amax() < 1e-9);
     }
-    for c in &report.cycles {
+    // The wrench is set just after the spawn: surely in effect by the overlay.
+    for c in active(&report) {
         let expected = robot.jacobian(&vector(&c.measured)).expect("J").transpose() * w;
         assert!((vector(&c.external_torque) - expected).amax() < 1e-9);
     }
@@ -260,7 +261,7 @@ fn position_mode_keeps_the_first_order_model() {
     // The force shows up only in the reported external torque.
     let robot = Iiwa14::<f64>::new();
     let w = Vector6::from(wrench);
-    for c in &report.cycles {
+    for c in active(&report) {
         let expected = robot.jacobian(&vector(&c.measured)).expect("J").transpose() * w;
         assert!(expected.norm() > 1.0);
         assert!((vector(&c.external_torque) - expected).amax() < 1e-9);
