@@ -58,7 +58,7 @@
 //!   `g = 0` the Coriolis and centrifugal torques `C(q, q̇) q̇`.
 //! - Inverse kinematics by damped least squares (Wampler 1986; Buss,
 //!   *Introduction to inverse kinematics with Jacobian transpose,
-//!   pseudoinverse and damped least squares methods*, 2004, eq. 11):
+//!   pseudoinverse and damped least squares methods*, 2004, §5):
 //!   `Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e + (I − J⁺_λ J) k_n (q_seed − q)` with the pose
 //!   error `e` = (position error, rotation vector of `R_target Rᵀ`), the step
 //!   scaled to at most `max_step` per joint and clamped into the limits.
@@ -142,6 +142,9 @@ pub struct Link<T: Real> {
 }
 
 /// The LBR iiwa 14 R820 with an optional tool (see the [module docs](self)).
+///
+/// The fields are plain data: [`Iiwa14::new`] and [`Iiwa14::with_tool`]
+/// fill them with checked values; the kernels check only their arguments.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Iiwa14<T: Real> {
     /// Lower joint limits (rad).
@@ -216,8 +219,9 @@ impl<T: Real> Iiwa14<T> {
     /// frame.
     ///
     /// Fails with [`Error::NotFinite`]`(`[`Input::ToolFrame`]`)` for a
-    /// non-finite or non-unit rotation of the TCP frame, and on a non-finite or
-    /// negative mass ([`Input::ToolMass`]) or a non-finite CoM ([`Input::ToolCom`]).
+    /// non-finite TCP frame ([`Error::OutOfRange`] for a non-unit rotation),
+    /// and on a non-finite or negative mass ([`Input::ToolMass`]) or a
+    /// non-finite CoM ([`Input::ToolCom`]).
     pub fn with_tool(
         self,
         flange_to_tcp: Isometry3<T>,
@@ -322,13 +326,15 @@ impl<T: Real> Iiwa14<T> {
     }
 
     /// The joint angles that put the TCP at `target`, by damped least
-    /// squares from `seed` (module docs; Buss 2004, eq. 11), within the joint
+    /// squares from `seed` (module docs; Buss 2004, §5), within the joint
     /// limits and with a null-space pull toward the seed.
     ///
     /// Ends in a status, never a panic: [`IkStatus::Converged`] when both
     /// errors are within tolerance, [`IkStatus::Stalled`] when a step no
-    /// longer moves the joints (an unreachable target, or a joint limit in
-    /// the way), [`IkStatus::MaxIterations`] otherwise. Fails on a
+    /// longer moves the joints (no joint by more than 10⁻³ √ε rad: an
+    /// unreachable target, or a joint limit in the way),
+    /// [`IkStatus::MaxIterations`] otherwise; the errors are those at the
+    /// returned `q`. Fails on a
     /// non-finite or non-unit target ([`Input::IkTarget`]), a non-finite seed
     /// or invalid settings ([`IkSettings::validate`]).
     pub fn inverse_kinematics(

@@ -61,6 +61,26 @@
 //! corruption of replies. The
 //! [`Report`] logs every cycle: what was sent and delivered, and each reply
 //! with its latency, so tests can check the client from the outside.
+//!
+//! # Example
+//!
+//! ```
+//! use std::net::UdpSocket;
+//!
+//! use ergo_fri::{SessionState, Version};
+//! use ergo_hal_sim::lbr::{LbrSim, SimConfig, Wire};
+//!
+//! // A short run with nobody answering: the controller stays in
+//! // MONITORING_WAIT and closes with IDLE; the wrench handle works from here.
+//! let client = UdpSocket::bind("127.0.0.1:0")?;
+//! let sim = LbrSim::spawn(SimConfig::new(Wire::Sunrise(Version::V2_7), client.local_addr()?, 5))?;
+//! sim.external_force().set([0.0, 5.0, 0.0, 0.0, 0.0, 0.0]);
+//! let report = sim.join()?;
+//! assert_eq!(report.cycles.len(), 8);
+//! assert_eq!(report.cycles[0].state, SessionState::MonitoringWait);
+//! assert!(report.cycles.iter().all(|c| c.torque == [0.0; 7]));
+//! # Ok::<(), std::io::Error>(())
+//! ```
 
 use std::collections::VecDeque;
 use std::net::{SocketAddr, UdpSocket};
