@@ -94,6 +94,14 @@ pub enum Input {
     Task(&'static str),
     /// An input or setting of a robot-side control kernel, by name.
     Control(&'static str),
+    /// Velocity `q̇[i]` of joint `i`.
+    JointVelocity(usize),
+    /// The TCP frame of a robot tool (pose in the flange frame).
+    ToolFrame,
+    /// The target pose of an inverse-kinematics problem.
+    IkTarget,
+    /// A setting of an inverse-kinematics solver, by name.
+    IkSetting(&'static str),
 }
 
 impl fmt::Display for Input {
@@ -142,6 +150,10 @@ impl fmt::Display for Input {
             Input::Workspace => f.write_str("robot workspace box"),
             Input::Task(s) => write!(f, "task setting `{s}`"),
             Input::Control(s) => write!(f, "control input `{s}`"),
+            Input::JointVelocity(i) => write!(f, "joint velocity q̇[{i}]"),
+            Input::ToolFrame => f.write_str("tool frame"),
+            Input::IkTarget => f.write_str("IK target pose"),
+            Input::IkSetting(s) => write!(f, "IK setting `{s}`"),
         }
     }
 }

@@ -38,6 +38,7 @@
 //!
 //! | step | module |
 //! |---|---|
+//! | LBR iiwa 14 R820 kinematics, dynamics and inverse kinematics (kim2019's torque-controlled arm) | [`iiwa`] |
 //! | Cartesian impedance with double-diagonalisation damping and a null-space posture task (kim2019 eq. 8-10) | [`impedance`] |
 //! | quintic rest-to-rest pose trajectories | [`trajectory`] |
 //! | retargeting after a worker displacement (dead zone, delay) | [`retarget`] |
@@ -94,6 +95,7 @@ pub mod fatigue;
 pub mod handload;
 pub mod handover;
 pub mod identification;
+pub mod iiwa;
 pub mod impedance;
 pub mod kalman;
 pub mod kinematics;
