@@ -7,3 +7,4 @@
 pub mod hand;
 pub mod lbr;
 pub mod suit;
+pub mod worker;
