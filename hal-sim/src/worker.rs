@@ -114,8 +114,17 @@ pub const IK_ITERATIONS: usize = 10;
 pub const MAX_TASK_STEP: f64 = 0.1;
 /// Largest joint change (rad, norm over the ten joints) of one iteration.
 const MAX_JOINT_STEP: f64 = 0.3;
+/// Fraction of the way to the preferred posture one iteration takes in
+/// the null space of the hand task (1 overshoots where the task is
+/// strongly nonlinear and the iteration can cycle).
+const NULL_SPACE_GAIN: f64 = 0.5;
+/// Step halvings tried before an iteration gives up: a step is taken only
+/// if it does not increase the hand error beyond [`TOLERANCE`].
+const HALVINGS: usize = 5;
+/// Hand error (m) below which the null-space motion may trade hand accuracy.
+const TOLERANCE: f64 = 1e-4;
 /// Damping λ of the least-squares solve (m, in the weighted metric).
-const DAMPING: f64 = 0.02;
+const DAMPING: f64 = 0.005;
 /// How far back [`Worker::posture_at`] can look (s).
 const HISTORY: f64 = 0.25;
 /// Most samples kept for [`Worker::posture_at`].
@@ -638,36 +647,44 @@ impl Worker {
         let u_p = reduced(preferred);
         let w_inv = self.weights.map(|w| 1.0 / w);
         let mut kin = Kinematics::new(&self.model);
+        self.place(&mut kin, &q, self.now)?;
+        let mut error = target - kin.hand(self.hand)?;
         for _ in 0..IK_ITERATIONS {
-            self.place(&mut kin, &q, self.now)?;
-            let mut e = target - kin.hand(self.hand)?;
-            let norm = e.norm();
-            if norm > MAX_TASK_STEP {
-                e *= MAX_TASK_STEP / norm;
-            }
             let j = self.reduced_jacobian(&kin, &coords)?;
             let u = reduced(&q);
-            let d = u_p - u;
-            let jw = SMatrix::<f64, 3, U>::from_fn(|r, c| j[(r, c)] * w_inv[c]);
-            let a = jw * j.transpose() + Matrix3::identity() * (DAMPING * DAMPING);
-            let Some(chol) = a.cholesky() else {
-                break;
-            };
-            let mut du = d + jw.transpose() * chol.solve(&(e - j * d));
-            let step = du.norm();
-            if step > MAX_JOINT_STEP {
-                du *= MAX_JOINT_STEP / step;
+            let e = error * (MAX_TASK_STEP / error.norm().max(MAX_TASK_STEP));
+            let d = (u_p - u) * NULL_SPACE_GAIN;
+            let mut du = limited_step(&j, &d, &e, &w_inv, &self.bounds(&coords, &u));
+            du *= MAX_JOINT_STEP / du.norm().max(MAX_JOINT_STEP);
+            let mut accepted = false;
+            for _ in 0..HALVINGS {
+                let mut trial = q;
+                for (i, c) in coords.iter().enumerate() {
+                    trial[c[0]] = u[i] + du[i];
+                    trial[c[1]] = u[i] + du[i];
+                }
+                clamp_to_range(&mut trial);
+                self.place(&mut kin, &trial, self.now)?;
+                let trial_error = target - kin.hand(self.hand)?;
+                if trial_error.norm() <= error.norm().max(TOLERANCE) {
+                    (q, error, accepted) = (trial, trial_error, true);
+                    break;
+                }
+                du *= 0.5;
             }
-            for (i, c) in coords.iter().enumerate() {
-                q[c[0]] = u[i] + du[i];
-                q[c[1]] = u[i] + du[i];
-            }
-            clamp_to_range(&mut q);
-            if step < 1e-9 {
+            if !accepted || du.norm() < 1e-9 {
                 break;
             }
         }
         Ok(q)
+    }
+
+    /// The room left to the joint limits, per coordinate: `(lower − u, upper − u)`.
+    fn bounds(&self, coords: &[[usize; 2]; U], u: &SVector<f64, U>) -> [(f64, f64); U] {
+        core::array::from_fn(|i| {
+            let (lo, hi) = RANGE[coords[i][0]];
+            (lo.to_radians() - u[i], hi.to_radians() - u[i])
+        })
     }
 
     /// The grip's velocity per coordinate with the right foot link fixed:
@@ -760,6 +777,47 @@ impl Worker {
     pub fn model(&self) -> &BodyModel<f64, N> {
         &self.model
     }
+}
+
+/// One weighted damped least-squares step with the joint limits as an
+/// active set: `Δu = d + W⁻¹Jᵀ (J W⁻¹ Jᵀ + λ² I)⁻¹ (e − J d)` over the free
+/// coordinates; a coordinate the step would carry past a limit is fixed at
+/// it (its motion taken off the task error) and the rest re-solved, at most
+/// once per coordinate. Returns zero if the system cannot be factored.
+fn limited_step(
+    j: &SMatrix<f64, 3, U>,
+    d: &SVector<f64, U>,
+    e: &Vector3<f64>,
+    w_inv: &SVector<f64, U>,
+    room: &[(f64, f64); U],
+) -> SVector<f64, U> {
+    let mut fixed = SVector::<f64, U>::zeros();
+    let mut free = [true; U];
+    let mut du = SVector::zeros();
+    for _ in 0..U {
+        let mask = SVector::<f64, U>::from_fn(|i, _| if free[i] { 1.0 } else { 0.0 });
+        let d_free = d.component_mul(&mask);
+        let jw = SMatrix::<f64, 3, U>::from_fn(|r, c| j[(r, c)] * w_inv[c] * mask[c]);
+        let a = jw * j.transpose() + Matrix3::identity() * (DAMPING * DAMPING);
+        let Some(chol) = a.cholesky() else {
+            return SVector::zeros();
+        };
+        let rhs = e - j * (fixed + d_free);
+        du = fixed + d_free + jw.transpose() * chol.solve(&rhs);
+        let mut clamped = false;
+        for i in 0..U {
+            let (lo, hi) = room[i];
+            if free[i] && !(lo..=hi).contains(&du[i]) {
+                fixed[i] = du[i].clamp(lo, hi);
+                free[i] = false;
+                clamped = true;
+            }
+        }
+        if !clamped {
+            break;
+        }
+    }
+    du
 }
 
 /// World pose of the right foot link in the zero posture with the heels on
