@@ -31,15 +31,23 @@
 //!   toward `q_p` (Gauss–Newton on the first-order optimality conditions),
 //!   warm-started from the previous `q*`, at most [`IK_ITERATIONS`] per
 //!   step:
-//!   `Δu = d + W⁻¹Jᵀ (J W⁻¹ Jᵀ + λ² I)⁻¹ (e − J d)`, `d = u_p − u`,
+//!   `Δu = k d + W⁻¹Jᵀ (J W⁻¹ Jᵀ + λ² I)⁻¹ (e − k J d)`, `d = u_p − u`,
+//!   `k` = ½ (a half step toward `q_p` per iteration, which keeps the
+//!   iteration from cycling where the task is strongly nonlinear),
 //!   `e = x_t − grip(u)` (clipped to [`MAX_TASK_STEP`]), with the
 //!   feet-anchored hand Jacobian
 //!   `J = J_h,v − J_f,v + [x_h − x_f]× J_f,ω` (the grip's velocity
 //!   relative to the right foot link, from [`Kinematics::hand_jacobian`]
 //!   and [`Kinematics::jacobian`] of the foot; the leg columns of both
-//!   legs summed). After each iteration `u` is clamped to [`RANGE`]. An
-//!   unreachable target is approached as closely as the damping and the
-//!   limits allow. With no hand target, `q* = q_p`.
+//!   legs summed). The joint limits [`RANGE`] are an active set: a joint
+//!   the step would carry past a limit is held at it and the others
+//!   re-solved. A step is kept only if it does not increase the hand error
+//!   (beyond 0.1 mm), else it is halved, at most 5 times; an iteration
+//!   with no acceptable step ends the solve. At a fixed point `Δu = 0` the
+//!   conditions of the weighted minimum hold up to the damping. An
+//!   unreachable target is approached as closely as the limits allow, and
+//!   no step can produce a non-finite posture. With no hand target,
+//!   `q* = q_p` (the habitual posture when no guide is shown).
 //! - **Effort weights.** "Minimal joint effort" is taken as the displacement
 //!   of each joint weighted by the mass it moves with the feet planted (a
 //!   proxy for its gravity-torque sensitivity): the whole body above the
@@ -529,9 +537,10 @@ impl Worker {
         self.guide = guide.filter(|g| g.iter().all(|c| c.is_finite()));
     }
 
-    /// Advances the body to time `t` (s) by the step `dt` (s): fires the
-    /// events due, moves the feet, solves the target posture and lets the
-    /// body follow it.
+    /// Advances the body to time `t` (s) by the step `dt` (s, the step of
+    /// the first-order lag): fires the events due, moves the feet, solves
+    /// the target posture and lets the body follow it. `t` must not go
+    /// back in time.
     pub fn step(&mut self, t: f64, dt: f64) -> Result<(), WorkerError> {
         if !t.is_finite() || !dt.is_finite() {
             return Err(Error::NotFinite(Input::Duration).into());
@@ -539,10 +548,13 @@ impl Worker {
         if dt < 0.0 {
             return Err(Error::Negative(Input::Duration).into());
         }
+        if t < self.now {
+            return Err(Error::OutOfRange(Input::Duration).into());
+        }
         self.fire_events(t);
         let preferred = self.preferred();
         self.goal = match self.target {
-            Some(x) => self.solve(&preferred, &x)?,
+            Some(x) => self.solve(&preferred, &x, t)?,
             None => preferred,
         };
         let k = 1.0 - (-dt / self.reaction_time).exp();
@@ -635,6 +647,7 @@ impl Worker {
         &self,
         preferred: &SVector<f64, N>,
         target: &Vector3<f64>,
+        t: f64,
     ) -> Result<SVector<f64, N>, WorkerError> {
         let coords = coordinates(self.hand);
         let reduced = |q: &SVector<f64, N>| SVector::<f64, U>::from_fn(|i, _| q[coords[i][0]]);
@@ -647,7 +660,7 @@ impl Worker {
         let u_p = reduced(preferred);
         let w_inv = self.weights.map(|w| 1.0 / w);
         let mut kin = Kinematics::new(&self.model);
-        self.place(&mut kin, &q, self.now)?;
+        self.place(&mut kin, &q, t)?;
         let mut error = target - kin.hand(self.hand)?;
         for _ in 0..IK_ITERATIONS {
             let j = self.reduced_jacobian(&kin, &coords)?;
@@ -664,7 +677,7 @@ impl Worker {
                     trial[c[1]] = u[i] + du[i];
                 }
                 clamp_to_range(&mut trial);
-                self.place(&mut kin, &trial, self.now)?;
+                self.place(&mut kin, &trial, t)?;
                 let trial_error = target - kin.hand(self.hand)?;
                 if trial_error.norm() <= error.norm().max(TOLERANCE) {
                     (q, error, accepted) = (trial, trial_error, true);

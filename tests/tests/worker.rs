@@ -451,6 +451,8 @@ fn bad_settings_are_refused() {
     let mut w = Worker::new(config()).expect("worker");
     assert!(w.step(f64::NAN, DT).is_err());
     assert!(w.step(1.0, -DT).is_err());
+    w.step(1.0, DT).expect("step");
+    assert!(w.step(0.5, DT).is_err(), "time went back");
 }
 
 #[test]
