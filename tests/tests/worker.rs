@@ -21,6 +21,7 @@ use ergo_mvn::mapping::Mapping;
 use ergo_mvn::receiver::{Receiver, ReceiverConfig};
 use nalgebra::{SVector, Vector2, Vector3};
 use proptest::prelude::*;
+use serde::Deserialize;
 
 /// Step of the simulation (s): the program's 500 Hz.
 const DT: f64 = 0.002;
@@ -204,6 +205,65 @@ fn unaligned_worker_keeps_its_own_posture() {
     assert!((w.grip() - target).norm() < 0.01);
     // Reached with less knee bend than shown: the legs are the costly joints.
     assert!(w.posture().q[whole_body::RIGHT_LEG + 3] < guide[sagittal::KNEE] - 0.1);
+}
+
+/// `tests/data/worker/reference.json`, written by `tests/refgen/worker_ref.py`.
+#[derive(Deserialize)]
+struct Reference {
+    coordinates: Vec<Vec<usize>>,
+    weights: Vec<f64>,
+    habitual: Vec<f64>,
+    cases: Vec<Case>,
+}
+
+#[derive(Deserialize)]
+struct Case {
+    target: [f64; 3],
+    u: Vec<f64>,
+    objective: f64,
+}
+
+/// From rest, the worker settles where Pinocchio and SLSQP put the weighted
+/// minimum-displacement posture: the grip at the target, the reference
+/// objective reached (or beaten) and the same joint angles.
+#[test]
+fn settles_in_the_reference_minimum_displacement_posture() {
+    let r: Reference = ergo_tests::oracle::load("worker/reference.json");
+    let objective = |q: &SVector<f64, 23>| -> f64 {
+        r.coordinates
+            .iter()
+            .zip(&r.weights)
+            .map(|(c, w)| w * (q[c[0]] - r.habitual[c[0]]).powi(2))
+            .sum()
+    };
+    assert!(r.cases.len() >= 8);
+    for (k, case) in r.cases.iter().enumerate() {
+        let mut w = Worker::new(WorkerConfig::default_for(anthropometry(), Vector2::zeros()))
+            .expect("worker");
+        let target = Vector3::from(case.target);
+        w.set_hand_target(Some(target));
+        run(&mut w, 0.0, 6.0, |_, _| {});
+        let q = w.posture().q;
+        assert!(
+            (w.grip() - target).norm() < 1e-3,
+            "case {k}: grip {}",
+            w.grip()
+        );
+        let (got, want) = (objective(&q), case.objective);
+        assert!(
+            got <= want * 1.01 + 1e-5,
+            "case {k}: objective {got} vs {want}"
+        );
+        for (c, u) in r.coordinates.iter().zip(&case.u) {
+            for &j in c {
+                assert!(
+                    (q[j] - u).abs() < 0.02,
+                    "case {k} joint {j}: {} vs {u}",
+                    q[j]
+                );
+            }
+        }
+    }
 }
 
 proptest! {
