@@ -867,10 +867,14 @@ fn effort_weights(model: &BodyModel<f64, N>) -> SVector<f64, U> {
 pub type SharedWorker = Arc<Mutex<Worker>>;
 
 /// The suit script of a shared worker: `worker.posture_at(t)`. If the lock
-/// is poisoned, the last posture the script returned (the zero posture
-/// before any).
+/// is poisoned, the last posture the script saw (at first, the worker's
+/// posture when the script was made).
 pub fn script(worker: SharedWorker) -> Script {
-    let last = Mutex::new(Posture::zero());
+    let first = match worker.lock() {
+        Ok(w) => w.posture(),
+        Err(poisoned) => poisoned.into_inner().posture(),
+    };
+    let last = Mutex::new(first);
     Box::new(move |t| {
         let mut last = last.lock().unwrap_or_else(|e| e.into_inner());
         if let Ok(w) = worker.lock() {

@@ -1,8 +1,10 @@
 //! The simulated worker of `ergo_hal_sim::worker`: it reaches the part with
-//! its feet planted, ends up in the displayed posture when the part is where
-//! that posture puts the hand (as the MVN stream reports it), follows its
-//! script (tool, hand change, walk, push), survives unreachable targets,
-//! refuses bad settings and streams through the simulated suit.
+//! its feet planted, settles in the weighted minimum-displacement posture
+//! that Pinocchio and SLSQP find (`tests/refgen/worker_ref.py`), ends up in
+//! the displayed posture when the part is where that posture puts the hand
+//! (as the MVN stream reports it), follows its script (tool, hand change,
+//! walk, push), survives unreachable targets, refuses bad settings and
+//! streams through the simulated suit.
 
 use std::net::SocketAddr;
 use std::sync::{Arc, Mutex};
@@ -519,7 +521,13 @@ fn bad_settings_are_refused() {
 fn a_poisoned_worker_keeps_streaming_its_last_posture() {
     let worker: SharedWorker = Arc::new(Mutex::new(Worker::new(config()).expect("worker")));
     let s = script(Arc::clone(&worker));
-    let before = s(0.0);
+    assert_eq!(s(0.0).q, worker.lock().expect("lock").posture().q);
+    {
+        let mut w = worker.lock().expect("lock");
+        w.set_hand_target(Some(reachable()));
+        run(&mut w, 0.0, 0.5, |_, _| {});
+    }
+    let before = s(0.5);
     let poisoner = Arc::clone(&worker);
     let _ = std::thread::spawn(move || {
         let _guard = poisoner.lock();
@@ -527,7 +535,11 @@ fn a_poisoned_worker_keeps_streaming_its_last_posture() {
     })
     .join();
     assert!(worker.is_poisoned());
+    assert_eq!(s(0.1).q, before.q);
     assert_eq!(s(1.0).q, before.q);
+    // A script made from a poisoned worker starts from its posture.
+    let late = script(Arc::clone(&worker));
+    assert!(late(2.0).q.iter().all(|x| x.is_finite()));
 }
 
 #[test]
