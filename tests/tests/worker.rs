@@ -184,7 +184,7 @@ fn aligned_worker_ends_in_the_displayed_posture() {
         let seen = streamed_sagittal(&worker, 4.0, side);
         let error = (seen - guide).amax().to_degrees();
         assert!(
-            error < 3.0,
+            error < 0.1,
             "{side:?}: streamed {:?}° vs displayed {:?}°",
             degrees(&seen),
             degrees(&guide)
@@ -247,13 +247,13 @@ fn settles_in_the_reference_minimum_displacement_posture() {
         run(&mut w, 0.0, 6.0, |_, _| {});
         let q = w.posture().q;
         assert!(
-            (w.grip() - target).norm() < 1e-3,
+            (w.grip() - target).norm() < 2e-4,
             "case {k}: grip {}",
             w.grip()
         );
         let (got, want) = (objective(&q), case.objective);
         assert!(
-            got <= want * 1.01 + 1e-5,
+            got <= want * 1.001 + 1e-6,
             "case {k}: objective {got} vs {want}"
         );
         for (c, u) in r.coordinates.iter().zip(&case.u) {
