@@ -40,7 +40,7 @@
 use nalgebra::{Isometry3, Translation3, Vector3};
 
 use crate::error::{Error, Input, finite_all};
-use crate::real::Real;
+use crate::real::{Real, real};
 
 /// An axis-aligned box in the robot base frame (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,6 +69,9 @@ impl<T: Real> WorkspaceBox<T> {
     }
 }
 
+/// A target moved by more than this (m) counts as clamped.
+const CLAMP_TOLERANCE: f64 = 1e-3;
+
 /// The robot's target for the part.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Handover<T: Real> {
@@ -76,7 +79,7 @@ pub struct Handover<T: Real> {
     pub target: Isometry3<T>,
     /// The grip displacement in the robot base frame, `Δ_R`.
     pub displacement: Vector3<T>,
-    /// Whether the box moved the target.
+    /// Whether the box moved the target by more than 1 mm.
     pub clamped: bool,
 }
 
@@ -105,7 +108,7 @@ pub fn robot_target<T: Real>(
     Ok(Handover {
         target: Isometry3::from_parts(Translation3::from(reached), tcp.rotation),
         displacement,
-        clamped: reached != wanted,
+        clamped: (reached - wanted).norm() > real(CLAMP_TOLERANCE),
     })
 }
 

@@ -57,7 +57,8 @@
 //! Fault injection acts on the controller → client datagrams ([`Faults`]):
 //! loss, corruption (one bit flipped), duplication, reordering (a datagram is
 //! held back and sent after the next one) and delay jitter (uniform), drawn
-//! from a seeded generator so a run is reproducible; plus loss and
+//! from a seeded generator so a run is reproducible, in every cycle or
+//! only in a window of cycles ([`Faults::window`]); plus loss and
 //! corruption of replies. The
 //! [`Report`] logs every cycle: what was sent and delivered, and each reply
 //! with its latency, so tests can check the client from the outside.
@@ -148,6 +149,15 @@ pub struct Faults {
     pub reply_corrupt: f64,
     /// Seed of the fault generator.
     pub seed: u64,
+    /// The cycles `[from, to)` in which the faults act; `None`: all cycles.
+    pub window: Option<(u64, u64)>,
+}
+
+impl Faults {
+    /// Whether the faults act in cycle `k`.
+    fn active(&self, k: u64) -> bool {
+        self.window.is_none_or(|(from, to)| (from..to).contains(&k))
+    }
 }
 
 /// A simulator run.
@@ -509,6 +519,8 @@ struct Controller {
     last_client_sequence: u32,
     sent_at: VecDeque<(u32, Instant, SessionState)>,
     answered_this_cycle: Option<u64>,
+    /// The current cycle.
+    cycle: u64,
 }
 
 impl Controller {
@@ -548,6 +560,7 @@ impl Controller {
             last_client_sequence: 0,
             sent_at: VecDeque::new(),
             answered_this_cycle: None,
+            cycle: 0,
         }
     }
 
@@ -580,6 +593,7 @@ impl Controller {
             for (at, mut bytes) in replies.try_iter() {
                 self.reply(&mut bytes, at);
             }
+            self.cycle = k;
             self.advance(k);
             let sequence = self.config.first_sequence.wrapping_add(k as u32);
             let datagram = self.monitoring(sequence)?;
@@ -873,7 +887,7 @@ impl Controller {
 
     /// Applies the faults and queues the datagram (and any held-back one).
     fn inject(&mut self, mut bytes: Vec<u8>, sequence: u32, now: Instant) {
-        let f = self.config.faults;
+        let f = self.faults();
         if self.rng.chance(f.loss) {
             self.report.faults.lost += 1;
             return;
@@ -980,12 +994,26 @@ impl Controller {
         Ok(())
     }
 
+    /// The faults acting in the current cycle.
+    fn faults(&self) -> Faults {
+        let f = self.config.faults;
+        if f.active(self.cycle) {
+            f
+        } else {
+            Faults {
+                seed: f.seed,
+                ..Faults::default()
+            }
+        }
+    }
+
     fn reply(&mut self, bytes: &mut [u8], at: Instant) {
-        if self.rng.chance(self.config.faults.reply_loss) {
+        let f = self.faults();
+        if self.rng.chance(f.reply_loss) {
             self.report.faults.replies_lost += 1;
             return;
         }
-        if !bytes.is_empty() && self.rng.chance(self.config.faults.reply_corrupt) {
+        if !bytes.is_empty() && self.rng.chance(f.reply_corrupt) {
             let at = self.rng.below(bytes.len() as u64) as usize;
             bytes[at] ^= 1 << self.rng.below(8);
             self.report.faults.replies_corrupted += 1;

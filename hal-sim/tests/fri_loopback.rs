@@ -152,6 +152,7 @@ fn session_recovers_under_faults() {
             reply_loss: 0.02,
             reply_corrupt: 0.02,
             seed: 0x5eed,
+            window: None,
         };
     });
     let f = report.faults;

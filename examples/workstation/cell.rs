@@ -1,0 +1,490 @@
+//! The cell: the simulated LBR (FRI 2.7 over UDP), the simulated suit
+//! (MVN over UDP) worn by the simulated worker, and the simulated SoftHand
+//! (CANopen on the in-process bus), wired to the controller through the
+//! real adapters. [`run`] plays one [`Scenario`] in real time.
+
+use std::net::UdpSocket;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, PoisonError};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use ergo_core::iiwa::{Iiwa14, IkSettings};
+use ergo_core::model::Side;
+use ergo_core::presets::sagittal;
+use ergo_core::task::{GripState, RobotLink, State, Transition};
+use ergo_fri::udp::UdpTransport;
+use ergo_fri::{
+    Action, Client, ClientCommandMode, CommandMode, Config, Counters, Cycle, HoldReason,
+    Monitoring, Session, SessionState, Setpoint, Version,
+};
+use ergo_hal_sim::hand::{Bus, HandParams, Object, RealTime, SimHand};
+use ergo_hal_sim::lbr::{LbrSim, Overlay, Report, SimConfig, Wire};
+use ergo_hal_sim::suit::{self, Character, Streamer, Suit, SuitConfig};
+use ergo_hal_sim::worker::{self, SharedWorker, Worker, WorkerConfig, WorkerEvent};
+use ergo_mvn::mapping::Mapping;
+use ergo_mvn::receiver::{BodyState, Receiver, ReceiverConfig, ReceiverStats};
+use ergo_softhand::{Command as HandCommand, Driver, GraspState, HandConfig, Master};
+use nalgebra::{SVector, Vector3};
+
+use crate::controller::{Body, Controller, Cost, J, Measured, Plan, R};
+use crate::scenario::{Scenario, WORKER_START, WORKER_STEP, poses, robot_base};
+
+/// FRI send period (ms): kim2019 commanded at 500 Hz.
+pub const PERIOD_MS: u32 = 2;
+/// Suit sample rate (Hz).
+const SUIT_HZ: f64 = 120.0;
+/// Body data older than this is stale (s).
+const BODY_MAX_AGE: Duration = Duration::from_millis(100);
+/// Closure command for the part (ticks).
+const GRASP: i32 = 19_000;
+/// Samples logged for the figure, every this many cycles.
+const LOG_EVERY: u64 = 10;
+
+/// One logged instant, for the figure.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    /// Time (s).
+    pub time: f64,
+    /// Task state.
+    pub state: State,
+    /// ΔΓ per sagittal joint (N·m), if the body was fresh.
+    pub overloading: Option<SVector<f64, J>>,
+    /// The worker's pelvis (world, m).
+    pub pelvis: Vector3<f64>,
+    /// The robot's TCP (world, m).
+    pub tcp: Vector3<f64>,
+}
+
+/// The link statistics of a run.
+#[derive(Clone, Copy, Debug)]
+pub struct Links {
+    /// FRI client counters.
+    pub fri: Counters,
+    /// FRI replies the controller logged, and their median and largest round trip (µs).
+    pub fri_round_trip_us: (usize, u64, u64),
+    /// Overlays the controller aborted (quality POOR).
+    pub fri_aborted: u64,
+    /// MVN receiver counters.
+    pub mvn: ReceiverStats,
+    /// SoftHand master counters.
+    pub can: ergo_softhand::Counters,
+}
+
+/// What a run produced.
+#[derive(Debug)]
+pub struct Outcome {
+    /// State changes.
+    pub transitions: Vec<Transition<f64>>,
+    /// The optimisations.
+    pub plans: Vec<Plan>,
+    /// ΔΓ measured once the worker settled at each optimised target: (plan index, ΔΓ).
+    pub settled: Vec<(usize, SVector<f64, J>)>,
+    /// The log for the figure.
+    pub samples: Vec<Sample>,
+    /// Controller cost per cycle, live (sharing the process with the
+    /// simulators' threads).
+    pub costs: Vec<Cost>,
+    /// Controller cost per cycle when the run's inputs are replayed through
+    /// a fresh controller on its own (same decisions, nothing else running).
+    pub replayed: Vec<Cost>,
+    /// Link statistics.
+    pub links: Links,
+    /// The simulated controller's log.
+    pub lbr: Report,
+}
+
+/// The MVN receiver in its own thread, publishing the latest body state.
+struct BodyFeed {
+    latest: Arc<Mutex<Option<BodyState<f64, J>>>>,
+    side: Arc<Mutex<Side>>,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<ReceiverStats>>,
+}
+
+impl BodyFeed {
+    fn start(
+        scenario: &Scenario,
+    ) -> Result<(Self, std::net::SocketAddr), Box<dyn std::error::Error>> {
+        let socket = UdpSocket::bind("127.0.0.1:0")?;
+        let addr = socket.local_addr()?;
+        let models = [Side::Right, Side::Left].map(|s| sagittal::model(&scenario.anthropometry, s));
+        let [right, left] = models;
+        let mappings = [
+            Mapping::sagittal(&right?, Side::Right)?,
+            Mapping::sagittal(&left?, Side::Left)?,
+        ];
+        let config = ReceiverConfig {
+            bind: addr,
+            ..ReceiverConfig::default()
+        };
+        let mut receiver = Receiver::with_socket(socket, config, mappings[0]);
+        let latest = Arc::new(Mutex::new(None));
+        let side = Arc::new(Mutex::new(Side::Right));
+        let stop = Arc::new(AtomicBool::new(false));
+        let (l, s, st) = (Arc::clone(&latest), Arc::clone(&side), Arc::clone(&stop));
+        let thread = std::thread::spawn(move || {
+            let mut mapped = Side::Right;
+            while !st.load(Ordering::Relaxed) {
+                let want = *s.lock().unwrap_or_else(PoisonError::into_inner);
+                if want != mapped {
+                    mapped = want;
+                    receiver.set_mapping(mappings[usize::from(want == Side::Left)]);
+                }
+                if let Ok(Some(_)) = receiver.poll(Duration::from_millis(5)) {
+                    *l.lock().unwrap_or_else(PoisonError::into_inner) = receiver.latest().copied();
+                }
+            }
+            receiver.stats()
+        });
+        Ok((
+            Self {
+                latest,
+                side,
+                stop,
+                thread: Some(thread),
+            },
+            addr,
+        ))
+    }
+
+    fn body(&self, epoch: Instant, side: Side) -> Option<Body> {
+        *self.side.lock().unwrap_or_else(PoisonError::into_inner) = side;
+        let now = Instant::now();
+        let latest = *self.latest.lock().unwrap_or_else(PoisonError::into_inner);
+        latest.map(|b| Body {
+            posture: b.posture,
+            time: b.received.saturating_duration_since(epoch).as_secs_f64(),
+            fresh: b.age(now) <= BODY_MAX_AGE,
+        })
+    }
+
+    fn stop(mut self) -> ReceiverStats {
+        self.stop.store(true, Ordering::Relaxed);
+        self.thread
+            .take()
+            .and_then(|t| t.join().ok())
+            .unwrap_or_default()
+    }
+}
+
+fn grip_state(s: &ergo_softhand::Status) -> GripState {
+    match s.grasp {
+        GraspState::Open => GripState::Open,
+        GraspState::Holding => GripState::Holding,
+        GraspState::Fault | GraspState::Slipped => GripState::Fault,
+        GraspState::Opening | GraspState::Closing | GraspState::Closed => GripState::Moving,
+    }
+}
+
+fn worker_config(scenario: &Scenario) -> WorkerConfig {
+    let t = &scenario.timeline;
+    let mut c = WorkerConfig::default_for(scenario.anthropometry, WORKER_START);
+    c.tool_mass = scenario.tool_mass;
+    c.operating_hand = Side::Right;
+    c.events = vec![
+        WorkerEvent::PickTool { t: t.pick_tool },
+        WorkerEvent::SwitchHands { t: t.switch_hands },
+        WorkerEvent::StepTo {
+            t: t.step,
+            position: WORKER_STEP,
+            duration: 1.5,
+        },
+        WorkerEvent::Push {
+            t: t.push,
+            force: 30.0,
+            duration: 1.0,
+        },
+    ];
+    c
+}
+
+fn start_suit(
+    scenario: &Scenario,
+    worker: &SharedWorker,
+    target: std::net::SocketAddr,
+) -> Result<Streamer, Box<dyn std::error::Error>> {
+    let suit = Suit::new(SuitConfig {
+        rate_hz: SUIT_HZ,
+        characters: vec![Character {
+            id: 0,
+            name: format!("subject {}", scenario.subject),
+            anthropometry: scenario.anthropometry,
+            script: worker::script(Arc::clone(worker)),
+            props: 0,
+            fingers: false,
+        }],
+        split_items: None,
+        meta_every: 120,
+        start_of_day_ms: 0,
+    })?;
+    let faults = suit::Faults {
+        stall: scenario.faults.suit_stall.map(|w| (w.from, w.to)),
+        ..suit::Faults::default()
+    };
+    Ok(Streamer::start(suit, faults, target)?)
+}
+
+/// The robot's joint posture at the home pose.
+fn home_joints(robot: &Iiwa14<f64>) -> Result<SVector<f64, R>, ergo_core::Error> {
+    let seed = SVector::from([0.0, 0.6, 0.0, -1.4, 0.0, 0.9, 0.0]);
+    let ik = robot.inverse_kinematics(&poses().home, &seed, &IkSettings::default())?;
+    Ok(ik.q)
+}
+
+fn start_lbr(
+    scenario: &Scenario,
+    q0: &SVector<f64, R>,
+    client: std::net::SocketAddr,
+) -> std::io::Result<LbrSim> {
+    let dt = f64::from(PERIOD_MS) * 1e-3;
+    let cycles = (scenario.timeline.end / dt).round() as u64;
+    let mut config = SimConfig::new(Wire::Sunrise(Version::V2_7), client, cycles);
+    config.send_period_ms = PERIOD_MS;
+    config.start = (*q0).into();
+    config.overlays = vec![Overlay {
+        start: 20,
+        end: cycles,
+        mode: ClientCommandMode::Torque,
+    }];
+    if let Some((w, p)) = scenario.faults.fri_loss {
+        config.faults.window = Some(((w.from / dt) as u64, (w.to / dt) as u64));
+        config.faults.reply_loss = p;
+    }
+    LbrSim::spawn(config)
+}
+
+/// Plays `scenario` in real time and returns what happened.
+pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn std::error::Error>> {
+    let robot = Iiwa14::new();
+    let q0 = home_joints(&robot)?;
+    let worker: SharedWorker = Arc::new(Mutex::new(Worker::new(worker_config(scenario))?));
+    let (feed, feed_addr) = BodyFeed::start(scenario)?;
+    let epoch = Instant::now();
+    let streamer = start_suit(scenario, &worker, feed_addr)?;
+
+    let bus = Bus::new();
+    let mut hand = SimHand::new(bus.port(), HandParams::default());
+    hand.set_object(Some(Object {
+        contact: 9000.0,
+        stiffness: 0.5,
+    }));
+    let hand = RealTime::start(hand);
+    let mut driver = Driver::new(bus.port(), Master::new(HandConfig::default())?);
+
+    let socket = UdpSocket::bind("127.0.0.1:0")?;
+    let sim = start_lbr(scenario, &q0, socket.local_addr()?)?;
+    let force = sim.external_force();
+    let transport =
+        UdpTransport::from_socket(socket, sim.addr(), Some(Duration::from_millis(500)))?;
+    let mut client = Client::new(
+        transport,
+        Session::new(Config::lbr_iiwa_14(
+            Version::V2_7,
+            CommandMode::JointPositionTorque,
+        ))?,
+    );
+
+    let mut controller = Controller::new(scenario, &q0)?;
+    let mut log = Log::default();
+    let mut hand_command = HandCommand::Open;
+    let mut was_active = false;
+    let mut cycle = 0u64;
+    loop {
+        let time = epoch.elapsed().as_secs_f64();
+        let status = driver.cycle((time * 1e6) as u64, hand_command);
+        let grip = grip_state(&status);
+        let tool = lock(&worker).tool().map(|(_, side)| side);
+        let body = feed.body(epoch, tool.unwrap_or(controller.hand()));
+        let mut answered = None;
+        let inputs = &mut log.inputs;
+        let mut app = |m: &Monitoring| {
+            let measured = measured(m, time, RobotLink::Commanding, grip, tool);
+            inputs.push((measured, body));
+            let command = controller.cycle(&measured, body.as_ref());
+            let torque = command.as_ref().ok().and_then(|c| c.torque);
+            answered = Some(command);
+            Setpoint {
+                joint_position: m.measured_joint_position().unwrap_or_default(),
+                torque: torque.map_or([f64::NAN; 7], Into::into),
+                ..Setpoint::default()
+            }
+        };
+        let outcome = match client.cycle(&mut app)? {
+            Cycle::Timeout => break,
+            Cycle::Handled(o) => o,
+            Cycle::Foreign | Cycle::Rejected(_) => continue,
+        };
+        if outcome.state == SessionState::Idle {
+            break;
+        }
+        let active = outcome.state == SessionState::CommandingActive;
+        was_active |= active;
+        let command = match answered {
+            Some(c) => Some(c?),
+            None if was_active => {
+                let link = match (active, outcome.action) {
+                    (true, Action::Hold(HoldReason::Quality)) => RobotLink::Degraded,
+                    (true, _) => RobotLink::Commanding,
+                    (false, _) => RobotLink::Lost,
+                };
+                let m = client.session().last_message();
+                let m = m.map(|m| measured(m, time, link, grip, tool));
+                log.inputs.extend(m.map(|m| (m, body)));
+                m.map(|m| controller.cycle(&m, body.as_ref())).transpose()?
+            }
+            None => None,
+        };
+        if let Some(c) = command {
+            hand_command = match c.grip {
+                ergo_core::task::Grip::Close => HandCommand::Close(GRASP),
+                ergo_core::task::Grip::Open => HandCommand::Open,
+                ergo_core::task::Grip::Keep => hand_command,
+            };
+            log.transitions.extend(c.transition);
+        }
+        step_world(&worker, &controller, &force, time);
+        if cycle.is_multiple_of(LOG_EVERY) {
+            log.sample(&controller, body.as_ref(), time);
+        }
+        cycle += 1;
+    }
+    sim.stop();
+    let lbr = sim.join()?;
+    streamer.stop()?;
+    drop(hand);
+    let mvn = feed.stop();
+    let mut latencies = lbr.latencies_us();
+    latencies.sort_unstable();
+    let links = Links {
+        fri: *client.counters(),
+        fri_round_trip_us: (
+            latencies.len(),
+            latencies.get(latencies.len() / 2).copied().unwrap_or(0),
+            latencies.last().copied().unwrap_or(0),
+        ),
+        fri_aborted: lbr.aborted_overlays,
+        mvn,
+        can: *driver.master().counters(),
+    };
+    let replayed = replay(scenario, &q0, &log.inputs)?;
+    Ok(Outcome {
+        replayed,
+        settled: settled(&log, &controller.plans),
+        transitions: log.transitions,
+        plans: controller.plans,
+        samples: log.samples,
+        costs: controller.costs,
+        links,
+        lbr,
+    })
+}
+
+/// The run's controller inputs through a fresh controller, for its cost alone.
+fn replay(
+    scenario: &Scenario,
+    q0: &SVector<f64, R>,
+    inputs: &[(Measured, Option<Body>)],
+) -> Result<Vec<Cost>, ergo_core::Error> {
+    let mut c = Controller::new(scenario, q0)?;
+    for (m, body) in inputs {
+        c.cycle(m, body.as_ref())?;
+    }
+    Ok(c.costs)
+}
+
+fn lock(worker: &SharedWorker) -> std::sync::MutexGuard<'_, Worker> {
+    worker.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+fn measured(
+    m: &Monitoring,
+    time: f64,
+    link: RobotLink,
+    grip: GripState,
+    tool: Option<Side>,
+) -> Measured {
+    Measured {
+        time,
+        q: SVector::from(m.measured_joint_position().unwrap_or_default()),
+        tau_ext: SVector::from(m.external_torque().unwrap_or_default()),
+        link,
+        grip,
+        tool,
+    }
+}
+
+/// The world between two cycles: the worker follows the part (held by the
+/// robot) and watches the guide, and pushes on its script.
+fn step_world(
+    worker: &SharedWorker,
+    controller: &Controller,
+    force: &ergo_hal_sim::lbr::ExternalForce,
+    time: f64,
+) {
+    let base = robot_base();
+    let tcp_world = (base * controller.tcp).translation.vector;
+    let mut w = lock(worker);
+    let carrying = controller.carrying();
+    w.set_hand_target(carrying.then_some(tcp_world));
+    w.set_guide(controller.guide().map(|(_, q)| q));
+    let _ = w.step(time, f64::from(PERIOD_MS) * 1e-3);
+    let push = w.push_force(time).filter(|_| carrying);
+    let f = base
+        .rotation
+        .inverse_transform_vector(&push.unwrap_or_else(Vector3::zeros));
+    force.set([f.x, f.y, f.z, 0.0, 0.0, 0.0]);
+}
+
+#[derive(Default)]
+struct Log {
+    transitions: Vec<Transition<f64>>,
+    samples: Vec<Sample>,
+    inputs: Vec<(Measured, Option<Body>)>,
+}
+
+impl Log {
+    fn sample(&mut self, c: &Controller, body: Option<&Body>, time: f64) {
+        let tcp = (robot_base() * c.tcp).translation.vector;
+        self.samples.push(Sample {
+            time,
+            state: c.state(),
+            overloading: body.filter(|b| b.fresh).and(c.overloading),
+            pelvis: body.map_or_else(Vector3::zeros, |b| b.posture.position),
+            tcp,
+        });
+    }
+}
+
+/// ΔΓ once the worker settled at each optimised target: the mean over the
+/// last second of each `Holding` stretch that follows the plan.
+fn settled(log: &Log, plans: &[Plan]) -> Vec<(usize, SVector<f64, J>)> {
+    use ergo_core::task::{Phase, Step};
+    let holding =
+        |s: &Sample| s.state.phase == Phase::CoManipulation && s.state.step == Step::Holding;
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < log.samples.len() {
+        if !holding(&log.samples[i]) {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < log.samples.len() && holding(&log.samples[i]) {
+            i += 1;
+        }
+        let end_time = log.samples[i - 1].time;
+        let window: Vec<_> = log.samples[start..i]
+            .iter()
+            .filter(|s| s.time >= end_time - 1.0)
+            .filter_map(|s| s.overloading)
+            .collect();
+        let t0 = log.samples[start].time;
+        let plan = plans.iter().rposition(|p| p.time <= t0);
+        if let (Some(p), false) = (plan, window.is_empty()) {
+            let mean = window.iter().sum::<SVector<f64, J>>() / window.len() as f64;
+            out.push((p, mean));
+        }
+    }
+    out
+}

@@ -1,0 +1,170 @@
+//! What one run of the cell does: the subject, the script of the worker's
+//! actions, the cell's geometry and the faults to inject.
+
+use ergo_core::anthropometry::{Anthropometry, Sex};
+use ergo_core::handover::WorkspaceBox;
+use ergo_core::task::Poses;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
+
+/// A window of time (s) in which a fault is injected.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Window {
+    /// Start (s).
+    pub from: f64,
+    /// End (s).
+    pub to: f64,
+}
+
+/// Faults to inject.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Faults {
+    /// The suit stops streaming in this window.
+    pub suit_stall: Option<Window>,
+    /// The LBR ignores the client's replies with this probability in this
+    /// window: 0.5 drops the FRI quality to FAIR (the session holds), 0.9
+    /// to POOR (the controller aborts the overlay).
+    pub fri_loss: Option<(Window, f64)>,
+}
+
+/// When the worker does what (s from the start).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timeline {
+    /// The worker picks the tool up (right hand).
+    pub pick_tool: f64,
+    /// The worker moves the tool to the left hand.
+    pub switch_hands: f64,
+    /// The worker steps 25 cm to the left.
+    pub step: f64,
+    /// The worker pushes the part along the robot's y axis.
+    pub push: f64,
+    /// The run ends.
+    pub end: f64,
+}
+
+/// One run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    /// Subject number (for names and seeds).
+    pub subject: usize,
+    /// The worker's sex, body mass (kg) and body (stature inside).
+    pub sex: Sex,
+    /// See `sex`.
+    pub mass: f64,
+    /// See `sex`.
+    pub anthropometry: Anthropometry<f64>,
+    /// The tool: the polisher of kim2019 (3 kg).
+    pub tool_mass: f64,
+    /// The script.
+    pub timeline: Timeline,
+    /// Retargeting dead zone (m) and delay (s) (kim2019: 5 cm, 3 s).
+    pub dead_zone: f64,
+    /// See `dead_zone`.
+    pub delay: f64,
+    /// Faults.
+    pub faults: Faults,
+}
+
+impl Scenario {
+    /// The default subject (75 kg, 1.80 m man) through the whole task.
+    pub fn standard() -> Self {
+        Self::subject(0, Sex::Male, 75.0, 1.80)
+    }
+
+    /// Subject `n` with the given body, through the whole task.
+    pub fn subject(subject: usize, sex: Sex, mass: f64, stature: f64) -> Self {
+        Self {
+            subject,
+            sex,
+            mass,
+            anthropometry: Anthropometry::de_leva(sex, mass, stature)
+                .unwrap_or_else(|_| default_body()),
+            tool_mass: 3.0,
+            timeline: Timeline {
+                pick_tool: 1.0,
+                switch_hands: 17.0,
+                step: 25.0,
+                push: 36.0,
+                end: 47.0,
+            },
+            dead_zone: 0.05,
+            delay: 3.0,
+            faults: Faults::default(),
+        }
+    }
+
+    /// The standard subject on a compressed script (retargeting delay 1 s),
+    /// for the integration test.
+    pub fn short() -> Self {
+        let mut s = Self::standard();
+        s.timeline = Timeline {
+            pick_tool: 0.5,
+            switch_hands: 14.0,
+            step: 19.0,
+            push: 26.0,
+            end: 34.0,
+        };
+        s.delay = 1.0;
+        s
+    }
+
+    /// The ten subjects of `--subjects`: anthropometrics spread like kim2019's
+    /// (eight men, two women; 79.6 ± 10.9 kg, 178.4 ± 5.5 cm), deterministic.
+    pub fn subjects(n: usize) -> Vec<Self> {
+        // Standardised offsets of a fixed spread, cycled.
+        const Z: [f64; 10] = [0.0, 1.2, -0.8, 0.5, -1.4, 0.9, -0.3, 1.6, -1.1, 0.3];
+        (0..n)
+            .map(|i| {
+                let (zm, zs) = (Z[i % 10], Z[(i + 3) % 10]);
+                let sex = if i % 5 == 4 { Sex::Female } else { Sex::Male };
+                Self::subject(i, sex, 79.6 + 10.9 * zm, 1.784 + 0.055 * zs)
+            })
+            .collect()
+    }
+}
+
+fn default_body() -> Anthropometry<f64> {
+    // 75 kg, 1.80 m is inside de Leva's tables' range.
+    Anthropometry::de_leva(Sex::Male, 75.0, 1.80).expect("75 kg, 1.80 m is a valid body")
+}
+
+/// Where the worker stands at the start (pelvis x, y in the world).
+pub const WORKER_START: Vector2<f64> = Vector2::new(0.0, 0.0);
+/// Where the worker steps to.
+pub const WORKER_STEP: Vector2<f64> = Vector2::new(0.0, 0.25);
+
+/// The robot base in the world: on a 0.8 m table 0.95 m in front of the
+/// worker, facing the worker (robot x = world −x, robot y = world −y).
+pub fn robot_base() -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(0.95, 0.0, 0.8),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI),
+    )
+}
+
+/// TCP orientation while carrying the part: the flange axis towards the
+/// worker (robot +x).
+fn carrying() -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_2)
+}
+
+fn pose(x: f64, y: f64, z: f64) -> Isometry3<f64> {
+    Isometry3::from_parts(Translation3::new(x, y, z), carrying())
+}
+
+/// The cell's poses in the robot base frame.
+pub fn poses() -> Poses<f64> {
+    Poses {
+        home: pose(0.5, 0.0, 0.35),
+        part: pose(0.45, 0.4, 0.05),
+        // World (0.35, ∓0.2, 1.1): in front of the worker's right or left hand.
+        presentation: [pose(0.6, 0.2, 0.3), pose(0.6, -0.2, 0.3)],
+    }
+}
+
+/// The robot side of the shared workspace (robot base frame).
+pub fn workspace() -> WorkspaceBox<f64> {
+    WorkspaceBox {
+        min: Vector3::new(0.35, -0.45, -0.05),
+        max: Vector3::new(0.72, 0.45, 0.55),
+    }
+}
