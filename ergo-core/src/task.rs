@@ -27,7 +27,7 @@
 //!
 //! | phase | steps | leaves when |
 //! |---|---|---|
-//! | `Homing` | `Moving` to the home pose, then `Waiting` | a tool is recognised in a hand (and the last task's tool has been put down) → `PartPicking` |
+//! | `Homing` | `Moving` to the home pose, then `Waiting` | a tool is recognised in a hand (and the last task's tool has been put down), the hand not in fault → `PartPicking` |
 //! | `PartPicking` | `Moving` to the part, `Grasping` | the hand reports `Holding` → `CoManipulation`; no grasp within [`TaskSettings::grasp_timeout`] → open, `Homing` |
 //! | `CoManipulation` | `Moving` to the presentation pose near the tool, `Waiting` for an optimised target newer than the arrival, `Approaching` it, `Holding` there | tool hand changes → `HandChange`; worker moved → `Replanning`; push → `ReturningPart` |
 //! | `HandChange`, `Replanning` | `Waiting` for an optimised target (for the new hand) computed after the event, `Approaching` it | motion done → `CoManipulation`/`Holding`; push → `ReturningPart` |
@@ -42,7 +42,7 @@
 //! | FRI connection quality below GOOD ([`RobotLink::Degraded`]) | **hold**: the trajectory clock stops (the FRI session itself holds the joints); resumes when GOOD again |
 //! | FRI commanding lost ([`RobotLink::Lost`]: the overlay ended or was aborted) | **stop**: `Stopped`, terminal; nothing more is commanded until [`Task::reset`] (a restarted overlay must start from a fresh plan) |
 //! | hand fault ([`GripState::Fault`]) while the part is held or being grasped | **hold**: the SoftHand's safe state keeps the grip frozen, so the robot keeps the part where it is (releasing or carrying it away could drop it or pull it from the worker); resumes when the fault clears |
-//! | hand fault with no part | **return to homing** |
+//! | hand fault with no part | **return to homing**, and wait there (no new picking) until the fault clears |
 //!
 //! A hold is reported as [`Motion::Hold`] with the [`Fault`] that causes it;
 //! the program keeps commanding the pose the trajectory had reached (the
@@ -321,6 +321,7 @@ impl<T: Real> Task<T> {
                 self.enter(inputs.time, Phase::Stopped, Step::Waiting);
                 (Motion::Stop, Grip::Keep)
             }
+            Some(Fault::Hand) if self.state.phase == Phase::Homing => self.advance(inputs),
             Some(Fault::Hand) if !self.has_part() => {
                 self.enter(inputs.time, Phase::Homing, Step::Moving);
                 (Motion::MoveTo(self.poses.home), Grip::Keep)
@@ -392,7 +393,7 @@ impl<T: Real> Task<T> {
         }
         match (self.state.phase, self.state.step) {
             (P::Homing, S::Moving) if i.motion_done => self.enter(t, P::Homing, S::Waiting),
-            (P::Homing, S::Waiting) => {
+            (P::Homing, S::Waiting) if i.grip != GripState::Fault => {
                 if let (Some(hand), false) = (i.tool, self.done_with_tool) {
                     self.hand = hand;
                     self.enter(t, P::PartPicking, S::Moving);

@@ -24,7 +24,9 @@ use ergo_hal_sim::suit::{self, Character, Streamer, Suit, SuitConfig};
 use ergo_hal_sim::worker::{self, SharedWorker, Worker, WorkerConfig, WorkerEvent};
 use ergo_mvn::mapping::Mapping;
 use ergo_mvn::receiver::{BodyState, Receiver, ReceiverConfig, ReceiverStats};
-use ergo_softhand::{Command as HandCommand, Driver, GraspState, HandConfig, Master};
+use ergo_softhand::{
+    Command as HandCommand, Driver, GraspState, HandConfig, Master, Phase as HandPhase,
+};
 use nalgebra::{SVector, Vector3};
 
 use crate::controller::{Body, Controller, Cost, J, Measured, Plan, R};
@@ -38,6 +40,11 @@ const SUIT_HZ: f64 = 120.0;
 const BODY_MAX_AGE: Duration = Duration::from_millis(100);
 /// Closure command for the part (ticks).
 const GRASP: i32 = 19_000;
+/// The task at home, waiting for a tool.
+const HOME_WAITING: State = State {
+    phase: ergo_core::task::Phase::Homing,
+    step: ergo_core::task::Step::Waiting,
+};
 /// Samples logged for the figure, every this many cycles.
 const LOG_EVERY: u64 = 10;
 
@@ -69,6 +76,8 @@ pub struct Links {
     pub mvn: ReceiverStats,
     /// SoftHand master counters.
     pub can: ergo_softhand::Counters,
+    /// Times the hand was re-initialised after a fault.
+    pub hand_resets: u32,
 }
 
 /// What a run produced.
@@ -270,7 +279,12 @@ pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn std::error::Error>> {
         stiffness: 0.5,
     }));
     let hand = RealTime::start(hand);
-    let mut driver = Driver::new(bus.port(), Master::new(HandConfig::default())?);
+    let hand_config = HandConfig {
+        cycle_us: PERIOD_MS * 1000,
+        ..HandConfig::default()
+    };
+    let mut driver = Driver::new(bus.port(), Master::new(hand_config)?);
+    let mut hand_resets = 0;
 
     let socket = UdpSocket::bind("127.0.0.1:0")?;
     let sim = start_lbr(scenario, &q0, socket.local_addr()?)?;
@@ -292,8 +306,15 @@ pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn std::error::Error>> {
     let mut cycle = 0u64;
     loop {
         let time = epoch.elapsed().as_secs_f64();
-        let status = driver.cycle((time * 1e6) as u64, hand_command);
+        let now_us = (time * 1e6) as u64;
+        let status = driver.cycle(now_us, hand_command);
         let grip = grip_state(&status);
+        // A hand in its safe state is re-initialised once the robot is home
+        // and empty (the task's reaction to a hand fault without a part).
+        if status.phase == HandPhase::Stopped && controller.state() == HOME_WAITING {
+            driver.master_mut().reset(now_us);
+            hand_resets += 1;
+        }
         let tool = lock(&worker).tool().map(|(_, side)| side);
         let body = feed.body(epoch, tool.unwrap_or(controller.hand()));
         let mut answered = None;
@@ -366,6 +387,7 @@ pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn std::error::Error>> {
         fri_aborted: lbr.aborted_overlays,
         mvn,
         can: *driver.master().counters(),
+        hand_resets,
     };
     let replayed = replay(scenario, &q0, &log.inputs)?;
     Ok(Outcome {

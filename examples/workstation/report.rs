@@ -134,8 +134,13 @@ pub fn print(o: &Outcome) {
         l.mvn.datagrams, l.mvn.updates, l.mvn.malformed, l.mvn.late_or_duplicate, l.mvn.unmappable
     );
     println!(
-        "  CAN: {} frames received, {} unexpected, {} malformed, {} cycles without feedback, {} EMCY",
-        l.can.received, l.can.unexpected, l.can.malformed, l.can.missed_feedback, l.can.emcy
+        "  CAN: {} frames received, {} unexpected, {} malformed, {} cycles without feedback, {} EMCY, {} hand re-initialisations",
+        l.can.received,
+        l.can.unexpected,
+        l.can.malformed,
+        l.can.missed_feedback,
+        l.can.emcy,
+        l.hand_resets
     );
 }
 

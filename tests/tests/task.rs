@@ -253,6 +253,24 @@ fn a_hand_fault_holds_the_part_or_sends_an_empty_robot_home() {
     });
     assert_eq!(out.motion, Motion::MoveTo(poses().home));
     assert_eq!(r.task.state(), st(Phase::Homing, Step::Moving));
+    // The fault persists: the robot goes on home once, then waits there.
+    let fault = |i: &mut Inputs<f64>| {
+        i.tool = Some(Side::Right);
+        i.grip = GripState::Fault;
+    };
+    assert_eq!(r.step(fault).motion, Motion::Continue);
+    r.step(|i| {
+        fault(i);
+        i.motion_done = true;
+    });
+    assert_eq!(r.task.state(), st(Phase::Homing, Step::Waiting));
+    for _ in 0..10 {
+        assert_eq!(r.step(fault).motion, Motion::Continue);
+    }
+    assert_eq!(r.task.state(), st(Phase::Homing, Step::Waiting));
+    // Cleared: the task picks the part again.
+    let out = r.step(|i| i.tool = Some(Side::Right));
+    assert_eq!(out.motion, Motion::MoveTo(poses().part));
 }
 
 #[test]
