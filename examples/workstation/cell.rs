@@ -38,6 +38,11 @@ pub const PERIOD_MS: u32 = 2;
 const SUIT_HZ: f64 = 120.0;
 /// Body data older than this is stale (s).
 const BODY_MAX_AGE: Duration = Duration::from_millis(100);
+/// The hand's heartbeat timeout and watchdog, and (half of it) the longest
+/// gap in its feedback (ms). The cell runs the hand master in its 500 Hz
+/// loop on a shared desktop machine, where the loop can stall for tens of
+/// milliseconds; a real controller would keep the defaults (50 ms, 5 cycles).
+const HAND_TIMEOUT_MS: u16 = 250;
 /// Closure command for the part (ticks).
 const GRASP: i32 = 19_000;
 /// The task at home, waiting for a tool.
@@ -281,6 +286,9 @@ pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn std::error::Error>> {
     let hand = RealTime::start(hand);
     let hand_config = HandConfig {
         cycle_us: PERIOD_MS * 1000,
+        heartbeat_timeout_ms: HAND_TIMEOUT_MS,
+        hand_watchdog_ms: HAND_TIMEOUT_MS,
+        max_missed_feedback: (u32::from(HAND_TIMEOUT_MS) / (2 * PERIOD_MS)) as u8,
         ..HandConfig::default()
     };
     let mut driver = Driver::new(bus.port(), Master::new(hand_config)?);

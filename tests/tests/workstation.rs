@@ -83,8 +83,9 @@ fn the_whole_cycle_reduces_the_overloading() {
     ] {
         assert!(
             reached(&o, phase),
-            "{phase:?} never reached: {:?}",
-            o.transitions
+            "{phase:?} never reached: {:?}\nlinks: {:?}",
+            o.transitions,
+            o.links
         );
     }
     let last = o.transitions.last().expect("transitions");
