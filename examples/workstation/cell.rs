@@ -92,6 +92,8 @@ pub struct Outcome {
     pub transitions: Vec<Transition<f64>>,
     /// The optimisations.
     pub plans: Vec<Plan>,
+    /// Optimisations that found no feasible posture.
+    pub failed_optimisations: usize,
     /// ΔΓ measured once the worker settled at each optimised target: (plan index, ΔΓ).
     pub settled: Vec<(usize, SVector<f64, J>)>,
     /// The log for the figure.
@@ -402,6 +404,7 @@ pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn std::error::Error>> {
         replayed,
         settled: settled(&log, &controller.plans),
         transitions: log.transitions,
+        failed_optimisations: controller.failed,
         plans: controller.plans,
         samples: log.samples,
         costs: controller.costs,

@@ -7,7 +7,6 @@
 
 use std::time::Instant;
 
-use ergo_core::Error;
 use ergo_core::anthropometry::Anthropometry;
 use ergo_core::contact_force::{PushDetector, external_wrench};
 use ergo_core::cop::Stance;
@@ -33,6 +32,7 @@ use ergo_core::task::{
 };
 use ergo_core::trajectory::PoseTrajectory;
 use ergo_core::workspace::{ArmRange, DEFAULT_GRID, scan};
+use ergo_core::{Error, Input};
 use nalgebra::{Isometry3, SVector, Vector3};
 
 use crate::scenario::{Scenario, poses, robot_base, workspace};
@@ -47,6 +47,9 @@ pub const R: usize = 7;
 const LINEAR_SPEED: f64 = 0.25;
 const ANGULAR_SPEED: f64 = 0.5;
 const MIN_DURATION: f64 = 1.0;
+/// After an optimisation found no feasible posture, the next try waits this
+/// long (s).
+const RETRY: f64 = 1.0;
 /// Velocity filter: first-order low-pass of the position differences.
 const VELOCITY_FILTER: f64 = 0.3;
 
@@ -161,6 +164,10 @@ pub struct Controller {
     pub tcp: Isometry3<f64>,
     /// The optimisations so far.
     pub plans: Vec<Plan>,
+    /// Optimisations that found no feasible posture (or failed), and when
+    /// the last one was.
+    pub failed: usize,
+    failed_at: Option<f64>,
     /// Cost of each cycle: observe + decide + act.
     pub costs: Vec<Cost>,
 }
@@ -247,6 +254,8 @@ impl Controller {
             tcp,
             robot,
             plans: Vec::new(),
+            failed: 0,
+            failed_at: None,
             costs: Vec::new(),
         })
     }
@@ -400,12 +409,23 @@ impl Controller {
             .last()
             .map(|p| p.target)
             .filter(|t| t.hand == hand && t.time >= self.task.since());
-        match (waiting, current, body) {
-            (true, None, Some(b)) if b.time >= self.task.since() => {
-                let plan = self.optimise(b, hand)?;
-                self.plans.push(plan);
-                Ok(Some(plan.target))
-            }
+        let retry = self
+            .failed_at
+            .is_none_or(|t| body.is_some_and(|b| b.time >= t + RETRY));
+        match (waiting && retry, current, body) {
+            (true, None, Some(b)) if b.time >= self.task.since() => match self.optimise(b, hand) {
+                Ok(plan) => {
+                    self.plans.push(plan);
+                    Ok(Some(plan.target))
+                }
+                // No feasible optimum from this body state: the part stays
+                // where it is and the optimiser tries again later.
+                Err(_) => {
+                    self.failed_at = Some(b.time);
+                    self.failed += 1;
+                    Ok(None)
+                }
+            },
             _ => Ok(current),
         }
     }
@@ -433,6 +453,9 @@ impl Controller {
         let seeds = [0.25, 0.5, 0.75].map(|t| p.lower + (p.upper - p.lower) * t);
         p.seeds = &seeds;
         let sol = self.optimizer.solve(&p, &b.posture, Start::Cold)?;
+        if !sol.info.feasible {
+            return Err(Error::OutOfRange(Input::Optimiser("no feasible posture")));
+        }
         // The sagittal model is planar: the part goes in front of the
         // operating shoulder, wherever the worker now stands.
         let (base, tcp_world) = (robot_base(), robot_base() * self.tcp);

@@ -72,6 +72,12 @@ pub fn print(o: &Outcome) {
             }
         );
     }
+    if o.failed_optimisations > 0 {
+        println!(
+            "  {} optimisations found no feasible posture (retried after 1 s)",
+            o.failed_optimisations
+        );
+    }
     if let Some((before, after, capacity)) = first_handover(o) {
         println!("\noverloading joint torque |ΔΓ| [N·m], first hand-over (kim2019 Table I style):");
         println!(
