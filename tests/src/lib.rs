@@ -504,6 +504,92 @@ pub mod fuzz {
         let _ = p.update(t, &twist);
         let _ = p.update(w_max, &twist);
     }
+
+    /// Reads `data` as little-endian f64s (zero once it runs out) and runs
+    /// the robot model (FK, Jacobian, mass matrix, gravity, Coriolis, IK
+    /// with arbitrary settings), the part target and the task state machine
+    /// on them: each must return a value, an error or a status, never panic
+    /// or hang.
+    pub fn robot(data: &[u8]) {
+        use ergo_core::handover::{WorkspaceBox, robot_target};
+        use ergo_core::iiwa::{Iiwa14, IkSettings};
+        use ergo_core::model::Side;
+        use ergo_core::task::{GripState, Inputs, Poses, RobotLink, Target, Task, TaskSettings};
+        use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+
+        let mut values = data.chunks(8).map(|c| {
+            let mut b = [0u8; 8];
+            b[..c.len()].copy_from_slice(c);
+            f64::from_le_bytes(b)
+        });
+        let mut next = || values.next().unwrap_or(0.0);
+        let mut pose = || {
+            let t = Translation3::new(next(), next(), next());
+            let q = Quaternion::new(next(), next(), next(), next());
+            Isometry3::from_parts(t, UnitQuaternion::new_unchecked(q))
+        };
+        let (tool, target, base) = (pose(), pose(), pose());
+        let q = SVector::<f64, 7>::from_fn(|_, _| next());
+        let qd = SVector::<f64, 7>::from_fn(|_, _| next());
+        let v = Vector3::new(next(), next(), next());
+        let w = Vector3::new(next(), next(), next());
+        let arm = Iiwa14::<f64>::new();
+        let arm = arm.clone().with_tool(tool, next(), v).unwrap_or(arm);
+        let _ = arm.forward_kinematics(&q);
+        let _ = arm.jacobian(&q);
+        let _ = arm.mass_matrix(&q);
+        let _ = arm.gravity_torques(&q, &w);
+        let _ = arm.coriolis_torques(&q, &qd);
+        let settings = IkSettings {
+            max_iterations: (next().abs() % 200.0) as usize,
+            damping: next(),
+            position_tolerance: next(),
+            orientation_tolerance: next(),
+            max_step: next(),
+            null_gain: next(),
+        };
+        let _ = arm.inverse_kinematics(&target, &qd, &settings);
+        let _ = arm.inverse_kinematics(&target, &q, &IkSettings::default());
+        if let Ok(b) = WorkspaceBox::new(v, v + w.abs()) {
+            let _ = robot_target(&tool, &v, &w, &base, &b);
+        }
+        let poses = Poses {
+            home: tool,
+            part: target,
+            presentation: [base, target],
+        };
+        let settings = TaskSettings {
+            grasp_timeout: next(),
+        };
+        if let Ok(mut task) = Task::new(poses, settings) {
+            for k in 0..64 {
+                let x = next();
+                let bits = x.to_bits();
+                let bit = |i: u32| bits >> i & 1 == 1;
+                let _ = task.update(&Inputs {
+                    time: if bit(0) { x } else { f64::from(k) * 0.002 },
+                    tool: [None, Some(Side::Right), Some(Side::Left)][(bits % 3) as usize],
+                    body_fresh: bit(2),
+                    link: [RobotLink::Commanding, RobotLink::Degraded, RobotLink::Lost]
+                        [(bits >> 3) as usize % 3],
+                    grip: [
+                        GripState::Open,
+                        GripState::Moving,
+                        GripState::Holding,
+                        GripState::Fault,
+                    ][(bits >> 5) as usize % 4],
+                    motion_done: bit(7),
+                    target: bit(8).then_some(Target {
+                        pose: target,
+                        hand: if bit(9) { Side::Left } else { Side::Right },
+                        time: next(),
+                    }),
+                    worker_moved: bit(10),
+                    push: bit(11),
+                });
+            }
+        }
+    }
 }
 
 #[allow(unsafe_code)]
