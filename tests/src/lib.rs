@@ -534,7 +534,7 @@ pub mod fuzz {
         let v = Vector3::new(next(), next(), next());
         let w = Vector3::new(next(), next(), next());
         let arm = Iiwa14::<f64>::new();
-        let arm = arm.clone().with_tool(tool, next(), v).unwrap_or(arm);
+        let arm = arm.with_tool(tool, next(), v).unwrap_or(arm);
         let _ = arm.forward_kinematics(&q);
         let _ = arm.jacobian(&q);
         let _ = arm.mass_matrix(&q);
