@@ -431,6 +431,17 @@ pub fn muscular_manipulability<T: Real, const N: usize>(
     muscles: &ArmMuscles<T>,
 ) -> Result<MuscularManipulability<T>, Error> {
     muscles.validate()?;
+    manipulability_of_valid(kin, side, joints, muscles)
+}
+
+/// [`muscular_manipulability`] for `muscles` already validated: the
+/// optimiser checks the table once per solve, not per evaluation.
+pub(crate) fn manipulability_of_valid<T: Real, const N: usize>(
+    kin: &Kinematics<'_, T, N>,
+    side: Side,
+    joints: [usize; ARM_JOINTS],
+    muscles: &ArmMuscles<T>,
+) -> Result<MuscularManipulability<T>, Error> {
     let full = kin.hand_jacobian(side)?;
     let mut q = SVector::<T, ARM_JOINTS>::zeros();
     let mut j = SMatrix::<T, 3, ARM_JOINTS>::zeros();

@@ -11,7 +11,7 @@
 //! thresholds (eq. 12, 15); and the muscular manipulability capacity
 //! `M̃(q_a) ≥ M̃_th` (eq. 13, 19), or — the variant of the paper's discussion
 //! — `½ w_M (1 − M̃)²` added to the objective instead. ΔΓ is eq. 8
-//! ([`overloading_torques`]) for the tool in the operating hand; the weights
+//! ([`overloading_torques`](crate::overloading::overloading_torques)) for the tool in the operating hand; the weights
 //! are fixed at the start of each optimisation, with `Γ_max` of the joint's
 //! direction of load ([`TorqueLimits`]).
 //!
@@ -43,6 +43,10 @@
 //! keep every constraint consistent with its value. The tests check the
 //! optima they lead to against scipy's SLSQP on the same problem built with
 //! Pinocchio (`tests/refgen/posture_ref.py`).
+//!
+//! **Validation** happens once per solve ([`Optimizer::solve_within`]): the
+//! evaluations use the unchecked paths of eq. 8 and eq. 16-18, which skip
+//! re-validating the SESC parameters and the muscle table.
 //!
 //! **Cost.** Each iteration: `N + 1` evaluations (forward kinematics, eq. 8,
 //! the CoP, and `M̃` on the four-joint arm), one QP, at most
@@ -85,8 +89,8 @@ use crate::error::{Error, Input, finite_all};
 use crate::kinematics::{Kinematics, Posture};
 use crate::load::{HandLoads, Tool};
 use crate::model::{BodyModel, LinkId, Side};
-use crate::muscle::{ARM_JOINTS, ArmMuscles, muscular_manipulability};
-use crate::overloading::overloading_torques;
+use crate::muscle::{ARM_JOINTS, ArmMuscles, manipulability_of_valid};
+use crate::overloading::overloading_of_valid;
 use crate::polygon::SupportPolygon;
 use crate::presets::{sagittal, whole_body};
 use crate::qp::{self, Constraint, QpSolver};
@@ -773,7 +777,7 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
         self.kin.anchor(link, &r, &o)?;
         let loads = HandLoads::tool(&self.kin, p.hand, &p.tool, &p.env)?;
         let zero = Vector3::zeros();
-        let o = overloading_torques(&self.kin, p.sesc, &loads, p.stance, &zero, &p.env)?;
+        let o = overloading_of_valid(&self.kin, p.sesc, &loads, p.stance, &zero, &p.env)?;
         let cop = Vector2::new(o.with.cop.x, o.with.cop.y);
         let part = self.kin.hand(p.hand)?;
         let capacity = self.capacity(q)?;
@@ -840,7 +844,7 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
             ..Posture::zero()
         })?;
         let all = core::array::from_fn(|i| i);
-        match muscular_manipulability(arm, self.problem.hand, all, c.muscles) {
+        match manipulability_of_valid(arm, self.problem.hand, all, c.muscles) {
             Ok(m) => Ok(m.normalized(c.max)),
             Err(Error::Singular(_)) => Ok(T::zero()),
             Err(e) => Err(e),

@@ -51,6 +51,19 @@ pub fn overloading_torques<T: Real, const N: usize>(
 ) -> Result<Overloading<T, N>, Error> {
     sesc.validate()?;
     finite_all(com_acc, Input::ComAcceleration)?;
+    overloading_of_valid(kin, sesc, loads, stance, com_acc, env)
+}
+
+/// [`overloading_torques`] for a `sesc` already validated and a finite
+/// `com_acc`: the optimiser checks them once per solve, not per evaluation.
+pub(crate) fn overloading_of_valid<T: Real, const N: usize>(
+    kin: &Kinematics<'_, T, N>,
+    sesc: &Sesc<T, N>,
+    loads: &HandLoads<T>,
+    stance: Stance,
+    com_acc: &Vector3<T>,
+    env: &Environment<T>,
+) -> Result<Overloading<T, N>, Error> {
     let com = sesc.com(kin);
     let without = GroundReaction::balancing(kin, &com, com_acc, &HandLoads::none(), stance, env)?;
     let with = GroundReaction::balancing(kin, &com, com_acc, loads, stance, env)?;
