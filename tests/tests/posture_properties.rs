@@ -198,6 +198,47 @@ fn f32_agrees_with_f64() {
     assert!((a - b).abs() <= 0.01 * a, "f64 {a} vs f32 {b}");
 }
 
+/// The whole-body optimiser in f32 holds the f64 optimum: seeded with the
+/// f64 solution (cast to f32), the f32 solve ends feasible with an objective
+/// within 0.1 % of f64's (measured: 4e-5 %, 10.112453 against 10.112449;
+/// it ends `Stalled`, stationary to f32 rounding).
+/// The bound covers the f32 forward differences (step 1e-3) and
+/// tolerances (1e-4) of [`Settings::default`]. The cold f32 solve from the
+/// test start is only required to be feasible: it stops in another basin
+/// (objective 33.6 after 24 iterations), see `NOTES-wholebody.md`.
+#[test]
+fn whole_body_f32_holds_the_f64_optimum() {
+    const J: usize = whole_body::JOINTS;
+    let w = Setup::<f64, J>::whole_body();
+    let long = Settings {
+        max_iterations: 100,
+        ..Settings::default()
+    };
+    let mut opt = Optimizer::<f64, J, WHOLE_BODY_ROWS>::new(long).expect("optimiser");
+    let r = opt
+        .solve(&w.problem(false), &w.start, Start::Cold)
+        .expect("solve");
+    assert_eq!(r.status, Status::Converged);
+    let mut w32 = Setup::<f32, J>::whole_body();
+    let mut opt32 =
+        Optimizer::<f32, J, WHOLE_BODY_ROWS>::new(Settings::default()).expect("optimiser");
+    let cold = opt32
+        .solve(&w32.problem(false), &w32.start, Start::Cold)
+        .expect("solve");
+    assert!(cold.info.feasible, "cold f32 {:?}", cold.status);
+    w32.seeds = vec![r.posture.q.map(|q| q as f32)];
+    let seeded = opt32
+        .solve(&w32.problem(true), &w32.start, Start::Cold)
+        .expect("solve");
+    let (a, b) = (r.after.objective, f64::from(seeded.after.objective));
+    println!(
+        "f64 {a} {:?}, f32 cold {} {:?}, f32 seeded {b} {:?}",
+        r.status, cold.after.objective, cold.status, seeded.status
+    );
+    assert!(seeded.info.feasible);
+    assert!((a - b).abs() <= 1e-3 * a, "f64 {a} vs f32 {b}");
+}
+
 /// A tool axis held within 10° of horizontal-forward: the optimum keeps it
 /// there, the unconstrained optimum does not, and the constraint costs
 /// objective.
