@@ -4,7 +4,8 @@
 //! both feet; data in `tests/data/posture/`): from 50 start postures each,
 //! ergo's optimum is feasible, and its objective is within 1 % of the
 //! reference's or better wherever the reference found a feasible optimum:
-//! in every case on the sagittal model, in all but 7 of 24 on the whole body.
+//! in every case on the sagittal model, in all but 2 of 24 on the whole body
+//! (cases 35 and 38, see the whole-body test).
 
 use ergo_core::cop::Stance;
 use ergo_core::kinematics::Posture;
@@ -67,10 +68,10 @@ fn compare<const N: usize, const M: usize>(
     problem.lower = SVector::from_column_slice(&r.lower);
     problem.upper = SVector::from_column_slice(&r.upper);
     problem.cop_margin = r.cop_margin;
-    // Seeds along the diagonal of the joint box: generic, not tuned to the optima.
-    let seeds: Vec<SVector<f64, N>> = [0.25, 0.5, 0.75]
-        .iter()
-        .map(|t| problem.lower + (problem.upper - problem.lower) * *t)
+    // A documented multi-start: 15 seeds evenly along the diagonal of the
+    // joint box (at k/16), generic, not tuned to the optima.
+    let seeds: Vec<SVector<f64, N>> = (1..16)
+        .map(|k| problem.lower + (problem.upper - problem.lower) * (f64::from(k) / 16.0))
         .collect();
     problem.seeds = &seeds;
     let mut opt = Optimizer::<f64, N, M>::new(settings).expect("optimiser");
@@ -218,15 +219,22 @@ fn optima_match_scipy_slsqp_on_the_whole_body_problem() {
     });
     // 100 iterations per start: the default 30 leaves 5 of the 50 starts a
     // few 1e-6 short of feasibility. The issue's target is "within 1 % in
-    // every case"; the local SQP ends in a worse local optimum than the best
-    // of SLSQP and IPOPT in 7 of the 24 comparable cases today (and better in
-    // 10). In each of the 7, started from the reference optimum it converges
-    // there with the same objective: the models agree, the seeds miss that
-    // basin. This bound guards that state until the target is met.
+    // every case"; with the 15 box-diagonal seeds the local SQP ends in a
+    // worse local optimum than the best of SLSQP and IPOPT in 2 of the 24
+    // comparable cases (with the former 3 seeds: 7) and better in 12.
+    // Case 35 (7.03 against SLSQP's 6.00) and case 38 (6.60 against 6.19):
+    // the reference optima turn the trunk one way (lumbar flexion and
+    // rotation −0.5, in case 38 bending +0.5, the left arm near its lower
+    // bounds), ergo's the other way (rotation +0.5; in case 38 also flexion
+    // +0.5 and bending −0.5). Those mixed-sign corners lie near no point of
+    // the box diagonal, where all joints move together. Started from the
+    // reference optimum ergo converges there with the same objective:
+    // the models agree, the seeds miss that basin. This bound guards that
+    // state until the target is met.
     let settings = Settings {
         max_iterations: 100,
         ..Settings::default()
     };
-    let (compared, _) = compare::<{ whole_body::JOINTS }, 20>(&r, &model, &p, settings, 7);
+    let (compared, _) = compare::<{ whole_body::JOINTS }, 20>(&r, &model, &p, settings, 2);
     assert!(compared >= 20, "{compared}");
 }
