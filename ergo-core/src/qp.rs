@@ -266,8 +266,6 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     eps: T,
     /// `v0 = R⁻ᵀ f` of the current solve.
     v0: SVector<T, N>,
-    /// `A x` of the last primal point (computed with it).
-    ax: SVector<T, M>,
     /// The signed shifted bound `b_i` of each working-set entry (see
     /// `signed_bound`), cached when the entry joins or `v0` changes.
     ws_bound: SVector<T, N>,
@@ -315,7 +313,6 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             general_rows: SMatrix::zeros(),
             eps: T::zero(),
             v0: SVector::zeros(),
-            ax: SVector::zeros(),
             ws_bound: SVector::zeros(),
             in_bound: [false; N],
             in_row: [false; M],
@@ -750,8 +747,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 let (c, s, _) = self.ws[i];
                 v.axpy(-(self.lambda[i] * s), &self.row(c), T::one());
             }
-            self.x = upper_times(&self.rinv, &(v - v0));
-            let Some((c, s)) = self.most_violated(tol_p) else {
+            let w = v - v0;
+            self.x = upper_times(&self.rinv, &w);
+            let Some((c, s)) = self.most_violated(&w, tol_p) else {
                 return Status::Solved;
             };
             // A dependent constraint gives the dual null direction p (p_j = 1
@@ -865,10 +863,10 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     }
 
     /// The constraint outside `W` violated most (by more than `tol`) at the
-    /// current `x` (`M_k v − M_k v0 = a_k · x`), with the sign of its
-    /// violated side.
-    fn most_violated(&mut self, tol: T) -> Option<(Constraint, T)> {
-        self.ax = self.a * self.x;
+    /// current `x = R⁻¹ w`, with the sign of its violated side. A row's
+    /// value `a_k · x` is taken as `m_k · w` (`m_k = R⁻ᵀ a_kᵀ`, a contiguous
+    /// column), and only for the rows outside `W`.
+    fn most_violated(&self, w: &SVector<T, N>, tol: T) -> Option<(Constraint, T)> {
         let mut worst: Option<(Constraint, T, T)> = None;
         let mut consider = |c: Constraint, value: T, lo: T, hi: T| {
             let (excess, sign) = if value - hi > lo - value {
@@ -890,12 +888,11 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 );
             }
         }
-        let ax = self.a * self.x;
         for i in 0..M {
             if !self.in_row[i] {
                 consider(
                     Constraint::Row(i),
-                    ax[i],
+                    self.general_rows.column(i).dot(w),
                     self.row_lower[i],
                     self.row_upper[i],
                 );
@@ -978,20 +975,22 @@ fn upper_inverse<T: Real, const N: usize>(r: &SMatrix<T, N, N>) -> SMatrix<T, N,
     inv
 }
 
-/// `U v` for an upper-triangular `U`: column axpys over the non-zero part.
+/// `U v` for an upper-triangular `U`: column axpys over the non-zero part,
+/// skipping the zero entries of `v`.
 fn upper_times<T: Real, const N: usize>(u: &SMatrix<T, N, N>, v: &SVector<T, N>) -> SVector<T, N> {
     let mut out = SVector::<T, N>::zeros();
-    for k in 0..N {
+    for k in (0..N).filter(|&k| v[k] != T::zero()) {
         out.rows_range_mut(0..=k)
             .axpy(v[k], &u.column(k).rows_range(0..=k), T::one());
     }
     out
 }
 
-/// `L v` for a lower-triangular `L`: column axpys over the non-zero part.
+/// `L v` for a lower-triangular `L`: column axpys over the non-zero part,
+/// skipping the zero entries of `v` (sparse rows of `A`, a zero `f`).
 fn lower_times<T: Real, const N: usize>(l: &SMatrix<T, N, N>, v: &SVector<T, N>) -> SVector<T, N> {
     let mut out = SVector::<T, N>::zeros();
-    for k in 0..N {
+    for k in (0..N).filter(|&k| v[k] != T::zero()) {
         out.rows_range_mut(k..)
             .axpy(v[k], &l.column(k).rows_range(k..), T::one());
     }
