@@ -410,10 +410,10 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.eps = eps;
         self.rinv = upper_inverse(&chol.transpose());
         self.bound_rows = self.rinv.transpose();
-        // Row i of A R⁻¹, stored as a column: R⁻ᵀ a_iᵀ (a lower-triangular product).
+        // Row i of A R⁻¹, stored as a column: R⁻ᵀ a_iᵀ (zeros of a_i skipped).
         for i in 0..M {
             let ai = a.row(i).transpose();
-            let col = lower_times(&self.bound_rows, &ai);
+            let col = columns_times(&self.bound_rows, &ai);
             self.general_rows.set_column(i, &col);
         }
         // The working set's factorisation depends on M: rebuild it.
@@ -700,7 +700,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// One strictly convex solve with linear term `f`.
     fn solve_inner(&mut self, f: &SVector<T, N>, iterations: &mut usize) -> Status {
         // v0 = R⁻ᵀ f; the shifts m_c · v0 are needed only for the working set.
-        let v0 = lower_times(&self.bound_rows, f);
+        let v0 = columns_times(&self.bound_rows, f);
         self.v0 = v0;
         for i in 0..self.len {
             let (c, s, _) = self.ws[i];
@@ -747,9 +747,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 let (c, s, _) = self.ws[i];
                 v.axpy(-(self.lambda[i] * s), &self.row(c), T::one());
             }
-            let w = v - v0;
-            self.x = upper_times(&self.rinv, &w);
-            let Some((c, s)) = self.most_violated(&w, tol_p) else {
+            self.x = columns_times(&self.rinv, &(v - v0));
+            let Some((c, s)) = self.most_violated(tol_p) else {
                 return Status::Solved;
             };
             // A dependent constraint gives the dual null direction p (p_j = 1
@@ -863,10 +862,10 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     }
 
     /// The constraint outside `W` violated most (by more than `tol`) at the
-    /// current `x = R⁻¹ w`, with the sign of its violated side. A row's
-    /// value `a_k · x` is taken as `m_k · w` (`m_k = R⁻ᵀ a_kᵀ`, a contiguous
-    /// column), and only for the rows outside `W`.
-    fn most_violated(&self, w: &SVector<T, N>, tol: T) -> Option<(Constraint, T)> {
+    /// current `x`, with the sign of its violated side (one `A x` product:
+    /// column axpys, which vectorise, unlike row dot products).
+    fn most_violated(&self, tol: T) -> Option<(Constraint, T)> {
+        let ax = self.a * self.x;
         let mut worst: Option<(Constraint, T, T)> = None;
         let mut consider = |c: Constraint, value: T, lo: T, hi: T| {
             let (excess, sign) = if value - hi > lo - value {
@@ -892,7 +891,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             if !self.in_row[i] {
                 consider(
                     Constraint::Row(i),
-                    self.general_rows.column(i).dot(w),
+                    ax[i],
                     self.row_lower[i],
                     self.row_upper[i],
                 );
@@ -975,24 +974,20 @@ fn upper_inverse<T: Real, const N: usize>(r: &SMatrix<T, N, N>) -> SMatrix<T, N,
     inv
 }
 
-/// `U v` for an upper-triangular `U`: column axpys over the non-zero part,
-/// skipping the zero entries of `v`.
-fn upper_times<T: Real, const N: usize>(u: &SMatrix<T, N, N>, v: &SVector<T, N>) -> SVector<T, N> {
+/// `B v` as axpys of the columns of `B`, skipping the zero entries of `v`
+/// (sparse rows of `A`, a zero `f`). Used for the triangular `R⁻¹` and
+/// `R⁻ᵀ`: their zeros add exact zeros, and full fixed-length columns
+/// vectorise, which costs fewer instructions than the triangular part with
+/// run-time ranges.
+fn columns_times<T: Real, const N: usize>(
+    b: &SMatrix<T, N, N>,
+    v: &SVector<T, N>,
+) -> SVector<T, N> {
     let mut out = SVector::<T, N>::zeros();
-    for k in (0..N).filter(|&k| v[k] != T::zero()) {
-        out.rows_range_mut(0..=k)
-            .axpy(v[k], &u.column(k).rows_range(0..=k), T::one());
-    }
-    out
-}
-
-/// `L v` for a lower-triangular `L`: column axpys over the non-zero part,
-/// skipping the zero entries of `v` (sparse rows of `A`, a zero `f`).
-fn lower_times<T: Real, const N: usize>(l: &SMatrix<T, N, N>, v: &SVector<T, N>) -> SVector<T, N> {
-    let mut out = SVector::<T, N>::zeros();
-    for k in (0..N).filter(|&k| v[k] != T::zero()) {
-        out.rows_range_mut(k..)
-            .axpy(v[k], &l.column(k).rows_range(k..), T::one());
+    for k in 0..N {
+        if v[k] != T::zero() {
+            out.axpy(v[k], &b.column(k), T::one());
+        }
     }
     out
 }
