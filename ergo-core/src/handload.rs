@@ -121,6 +121,96 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> HandLoad<T, K, N, 
         g: T,
         contacts: &[Contact<T>; K],
     ) -> Result<Self, HandLoadError> {
+        let p = Problem::build(pose, com, mass, g, contacts)?;
+        let solver = QpSolver::new(
+            &hessian(),
+            &SVector::zeros(),
+            &p.lower,
+            &p.upper,
+            &p.a,
+            &p.row_lower,
+            &p.row_upper,
+            Settings::default(),
+        )
+        .map_err(HandLoadError::Qp)?;
+        Ok(Self {
+            solver,
+            bases: p.bases,
+        })
+    }
+
+    /// Rebuilds the problem in place (same arguments as [`HandLoad::new`]),
+    /// keeping the solver's workspace and its working set, so that the next
+    /// [`HandLoad::solve`] warm-starts from the previous contact state. On
+    /// error the previous problem is kept.
+    pub fn update(
+        &mut self,
+        pose: &Isometry3<T>,
+        com: &Vector3<T>,
+        mass: T,
+        g: T,
+        contacts: &[Contact<T>; K],
+    ) -> Result<(), HandLoadError> {
+        let p = Problem::build(pose, com, mass, g, contacts)?;
+        self.solver
+            .update_matrices(&hessian(), &p.a)
+            .and_then(|()| {
+                self.solver.update_linear(
+                    &SVector::zeros(),
+                    &p.lower,
+                    &p.upper,
+                    &p.row_lower,
+                    &p.row_upper,
+                )
+            })
+            .map_err(HandLoadError::Qp)?;
+        self.bases = p.bases;
+        Ok(())
+    }
+
+    /// Solves for the forces of every contact.
+    pub fn solve(&mut self) -> Result<[ContactForce<T>; K], HandLoadError> {
+        match self.solver.solve() {
+            Status::Solved => {}
+            Status::Infeasible => return Err(HandLoadError::NoBalance),
+            other => return Err(HandLoadError::Solver(other)),
+        }
+        let x = self.solver.solution();
+        Ok(core::array::from_fn(|i| {
+            let (n, t1, t2) = (x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+            let [bn, b1, b2] = self.bases[i];
+            ContactForce {
+                normal: n,
+                tangential: [t1, t2],
+                force: bn * n + b1 * t1 + b2 * t2,
+            }
+        }))
+    }
+
+    /// The underlying QP (its info, working set, …).
+    pub fn solver(&self) -> &QpSolver<T, N, M> {
+        &self.solver
+    }
+}
+
+/// The data of (1): contact bases, rows of (1b–1d), bounds of (1a).
+struct Problem<T, const K: usize, const N: usize, const M: usize> {
+    bases: [[Vector3<T>; 3]; K],
+    a: SMatrix<T, M, N>,
+    lower: SVector<T, N>,
+    upper: SVector<T, N>,
+    row_lower: SVector<T, M>,
+    row_upper: SVector<T, M>,
+}
+
+impl<T: Real, const K: usize, const N: usize, const M: usize> Problem<T, K, N, M> {
+    fn build(
+        pose: &Isometry3<T>,
+        com: &Vector3<T>,
+        mass: T,
+        g: T,
+        contacts: &[Contact<T>; K],
+    ) -> Result<Self, HandLoadError> {
         if N != 3 * K || M != 6 + 4 * K {
             return Err(HandLoadError::Size);
         }
@@ -179,44 +269,20 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> HandLoad<T, K, N, 
             row_lower[r] = if r == 2 { weight } else { T::zero() };
             row_upper[r] = row_lower[r];
         }
-        let h = SMatrix::<T, N, N>::identity() * real::<T>(2.0);
-        let solver = QpSolver::new(
-            &h,
-            &SVector::zeros(),
-            &lower,
-            &upper,
-            &a,
-            &row_lower,
-            &row_upper,
-            Settings::default(),
-        )
-        .map_err(HandLoadError::Qp)?;
-        Ok(Self { solver, bases })
+        Ok(Self {
+            bases,
+            a,
+            lower,
+            upper,
+            row_lower,
+            row_upper,
+        })
     }
+}
 
-    /// Solves for the forces of every contact.
-    pub fn solve(&mut self) -> Result<[ContactForce<T>; K], HandLoadError> {
-        match self.solver.solve() {
-            Status::Solved => {}
-            Status::Infeasible => return Err(HandLoadError::NoBalance),
-            other => return Err(HandLoadError::Solver(other)),
-        }
-        let x = self.solver.solution();
-        Ok(core::array::from_fn(|i| {
-            let (n, t1, t2) = (x[3 * i], x[3 * i + 1], x[3 * i + 2]);
-            let [bn, b1, b2] = self.bases[i];
-            ContactForce {
-                normal: n,
-                tangential: [t1, t2],
-                force: bn * n + b1 * t1 + b2 * t2,
-            }
-        }))
-    }
-
-    /// The underlying QP (its info, working set, …).
-    pub fn solver(&self) -> &QpSolver<T, N, M> {
-        &self.solver
-    }
+/// The objective (1), `½ xᵀ (2I) x`.
+fn hessian<T: Real, const N: usize>() -> SMatrix<T, N, N> {
+    SMatrix::identity() * real::<T>(2.0)
 }
 
 /// Two unit tangents completing the unit normal `n` to a right-handed basis.

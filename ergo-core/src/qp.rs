@@ -410,12 +410,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.eps = eps;
         self.rinv = upper_inverse(&chol.transpose());
         self.bound_rows = self.rinv.transpose();
-        // Row i of A R⁻¹, stored as a column: R⁻ᵀ a_iᵀ (zeros of a_i skipped).
-        for i in 0..M {
-            let ai = a.row(i).transpose();
-            let col = columns_times(&self.bound_rows, &ai);
-            self.general_rows.set_column(i, &col);
-        }
+        self.general_rows = a_times_upper(a, &self.rinv).transpose();
         // The working set's factorisation depends on M: rebuild it.
         let kept = self.len;
         self.len = 0;
@@ -972,6 +967,25 @@ fn upper_inverse<T: Real, const N: usize>(r: &SMatrix<T, N, N>) -> SMatrix<T, N,
         }
     }
     inv
+}
+
+/// `A U` for an upper-triangular `U`: column `j` is `Σ_{k ≤ j} U_kj a_k`,
+/// axpys of the contiguous columns `a_k` of `A` that skip the zeros of `U`
+/// (half the products of a dense multiply; a diagonal `U` costs `N` axpys).
+fn a_times_upper<T: Real, const N: usize, const M: usize>(
+    a: &SMatrix<T, M, N>,
+    u: &SMatrix<T, N, N>,
+) -> SMatrix<T, M, N> {
+    let mut out = SMatrix::<T, M, N>::zeros();
+    for j in 0..N {
+        let mut col = out.column_mut(j);
+        for k in 0..=j {
+            if u[(k, j)] != T::zero() {
+                col.axpy(u[(k, j)], &a.column(k), T::one());
+            }
+        }
+    }
+    out
 }
 
 /// `B v` as axpys of the columns of `B`, skipping the zero entries of `v`

@@ -161,6 +161,10 @@ fn observation_kernels_do_not_allocate() {
         )
         .expect("hand load");
         let _ = load.solve().expect("balanced");
+        let pose = nalgebra::Isometry3::identity();
+        load.update(&pose, &Vector3::zeros(), 6.0, 9.81, &contacts)
+            .expect("hand load");
+        let _ = load.solve().expect("balanced");
         // And the f32 path.
         let kin = Kinematics::compute(&sag, &Posture::zero()).expect("kin");
         let _ = kin.hand_jacobian(Side::Right).expect("jacobian");

@@ -129,6 +129,30 @@ fn check_case<const K: usize, const N: usize, const M: usize>(case: &HandLoadCas
     check_hand_load(x, case);
     let total = forces.iter().fold(Vector3::zeros(), |s, f| s + f.force);
     assert!((total - Vector3::z() * case.mass * case.gravity).norm() < 1e-9);
+    // The same problem rebuilt in place over a solved lighter one, warm.
+    let mut q = HandLoad::<f64, K, N, M>::new(
+        &pose(case),
+        &Vector3::from(case.com),
+        0.5 * case.mass,
+        case.gravity,
+        &contacts::<K>(case),
+    )
+    .expect("problem");
+    q.solve().expect("balanced");
+    q.update(
+        &pose(case),
+        &Vector3::from(case.com),
+        case.mass,
+        case.gravity,
+        &contacts::<K>(case),
+    )
+    .expect("problem");
+    let forces = q.solve().expect("balanced");
+    let x = forces
+        .iter()
+        .flat_map(|f| [f.normal, f.tangential[0], f.tangential[1]])
+        .collect();
+    check_hand_load(x, case);
 }
 
 #[test]
