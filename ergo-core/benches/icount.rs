@@ -88,11 +88,12 @@ fn run<T: Real, const N: usize, const P: usize>(
     }
 }
 
-const QP: [&str; 4] = [
+const QP: [&str; 5] = [
     "qp_cold_20x40",
     "qp_warm_20x40",
     "hand_load_4",
     "hand_load_8",
+    "hand_load_8_update",
 ];
 
 fn run_qp<T: Real>(kernel: &str) {
@@ -114,6 +115,10 @@ fn run_qp<T: Real>(kernel: &str) {
         }
         "hand_load_8" => {
             let _ = measure(hand_load_8::<T>);
+        }
+        "hand_load_8_update" => {
+            let mut p = hand_load_8_workspace::<T>();
+            let _ = measure(|| hand_load_8_update(&mut p));
         }
         other => panic!("unknown kernel {other}; try `list`"),
     }

@@ -110,3 +110,32 @@ pub fn hand_load_8<T: Real>() -> T {
     .expect("problem");
     p.solve().expect("balanced")[0].normal
 }
+
+/// The 8-contact hand load built once, for a 5 kg box (the workspace that
+/// [`hand_load_8_update`] rebuilds in place).
+pub fn hand_load_8_workspace<T: Real>() -> HandLoad8<T> {
+    let mut p = HandLoad8::new(
+        &pose(),
+        &Vector3::zeros(),
+        real(5.0),
+        real(9.81),
+        &contacts::<T>(),
+    )
+    .expect("problem");
+    p.solve().expect("balanced");
+    p
+}
+
+/// Rebuilds the 8-contact problem in place for the 10 kg box and solves it,
+/// warm from the previous contact state.
+pub fn hand_load_8_update<T: Real>(p: &mut HandLoad8<T>) -> T {
+    p.update(
+        &pose(),
+        &Vector3::zeros(),
+        real(10.0),
+        real(9.81),
+        &contacts::<T>(),
+    )
+    .expect("problem");
+    p.solve().expect("balanced")[0].normal
+}

@@ -405,11 +405,47 @@ fn hand_load(repeats: usize) -> (Vec<Row>, Vec<Dense>) {
         }
         let d = d.expect("problem");
         rows.push(r);
+        if k == 8 {
+            rows.push(hand_load_8_update(case, &pose, &contacts, &reference, repeats));
+        }
         let others = others_cold(case, std::iter::repeat_n((d.clone(), reference), repeats));
         rows.extend(others);
         dense_problems.push(d);
     }
     (rows, dense_problems)
+}
+
+/// The 8-contact problem rebuilt in place (`HandLoad::update`) in one
+/// workspace, the box's mass alternating 10 kg / 12 kg so that every solve
+/// has new data; warm from the previous contact state. The error is taken
+/// on the 10 kg solves against the cold solution.
+fn hand_load_8_update(
+    case: &str,
+    pose: &Isometry3<f64>,
+    contacts: &[Contact<f64>; 8],
+    reference: &[f64],
+    repeats: usize,
+) -> Row {
+    let mut r = Row { case: case.into(), solver: "ergo f64 (update in place, warm; 10/12 kg)", times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 };
+    let mut p = HandLoad8::new(pose, &Vector3::zeros(), 12.0, 9.81, contacts).expect("problem");
+    let _ = p.solve();
+    for i in 0..repeats {
+        let mass = if i % 2 == 0 { 10.0 } else { 12.0 };
+        let t = Instant::now();
+        let ok = p.update(pose, &Vector3::zeros(), mass, 9.81, contacts).is_ok() && p.solve().is_ok();
+        r.times.push(t.elapsed().as_secs_f64() * 1e6);
+        r.iterations.push(p.solver().info().iterations);
+        if !ok {
+            r.failures += 1;
+        }
+        if i % 2 == 0 {
+            let x = p.solver().solution();
+            let scale = 1.0 + reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let err = x.iter().zip(reference).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
+            r.error = r.error.max(err);
+        }
+    }
+    r
 }
 
 fn problem_json(d: &Dense) -> serde_json::Value {
