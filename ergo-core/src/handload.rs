@@ -204,6 +204,9 @@ struct Problem<T, const K: usize, const N: usize, const M: usize> {
 }
 
 impl<T: Real, const K: usize, const N: usize, const M: usize> Problem<T, K, N, M> {
+    /// Validates the data and assembles (1). Always inlined: the problem is
+    /// then assembled in the caller's frame, not returned by copy.
+    #[inline(always)]
     fn build(
         pose: &Isometry3<T>,
         com: &Vector3<T>,
