@@ -143,6 +143,25 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> HandLoad<T, K, N, 
     /// keeping the solver's workspace and its working set, so that the next
     /// [`HandLoad::solve`] warm-starts from the previous contact state. On
     /// error the previous problem is kept.
+    ///
+    /// ```
+    /// use ergo_core::handload::{Contact, HandLoad2};
+    /// use nalgebra::{Isometry3, Vector3};
+    ///
+    /// // A box squeezed between two hands at y = ±0.15 m.
+    /// let hand = |y: f64| {
+    ///     Contact::human(Vector3::new(0.0, y, 0.0), Vector3::new(0.0, -y.signum(), 0.0))
+    /// };
+    /// let contacts = [hand(0.15), hand(-0.15)];
+    /// let pose = Isometry3::identity();
+    /// let mut load = HandLoad2::new(&pose, &Vector3::zeros(), 5.0, 9.81, &contacts)?;
+    /// load.solve()?;
+    /// load.update(&pose, &Vector3::zeros(), 6.0, 9.81, &contacts)?;
+    /// let forces = load.solve()?;
+    /// let total = forces[0].force + forces[1].force;
+    /// assert!((total.z - 6.0 * 9.81).abs() < 1e-9);
+    /// # Ok::<(), ergo_core::handload::HandLoadError>(())
+    /// ```
     pub fn update(
         &mut self,
         pose: &Isometry3<T>,
