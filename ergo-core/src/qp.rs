@@ -266,8 +266,6 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     eps: T,
     /// `v0 = R⁻ᵀ f` of the current solve.
     v0: SVector<T, N>,
-    /// `A x` of the last primal point (computed with it).
-    ax: SVector<T, M>,
     /// The signed shifted bound `b_i` of each working-set entry (see
     /// `signed_bound`), cached when the entry joins or `v0` changes.
     ws_bound: SVector<T, N>,
@@ -315,7 +313,6 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             general_rows: SMatrix::zeros(),
             eps: T::zero(),
             v0: SVector::zeros(),
-            ax: SVector::zeros(),
             ws_bound: SVector::zeros(),
             in_bound: [false; N],
             in_row: [false; M],
@@ -413,12 +410,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.eps = eps;
         self.rinv = upper_inverse(&chol.transpose());
         self.bound_rows = self.rinv.transpose();
-        // Row i of A R⁻¹, stored as a column: R⁻ᵀ a_iᵀ (a lower-triangular product).
-        for i in 0..M {
-            let ai = a.row(i).transpose();
-            let col = lower_times(&self.bound_rows, &ai);
-            self.general_rows.set_column(i, &col);
-        }
+        self.general_rows = a_times_upper(a, &self.rinv).transpose();
         // The working set's factorisation depends on M: rebuild it.
         let kept = self.len;
         self.len = 0;
@@ -703,7 +695,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// One strictly convex solve with linear term `f`.
     fn solve_inner(&mut self, f: &SVector<T, N>, iterations: &mut usize) -> Status {
         // v0 = R⁻ᵀ f; the shifts m_c · v0 are needed only for the working set.
-        let v0 = lower_times(&self.bound_rows, f);
+        let v0 = columns_times(&self.bound_rows, f);
         self.v0 = v0;
         for i in 0..self.len {
             let (c, s, _) = self.ws[i];
@@ -750,7 +742,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 let (c, s, _) = self.ws[i];
                 v.axpy(-(self.lambda[i] * s), &self.row(c), T::one());
             }
-            self.x = upper_times(&self.rinv, &(v - v0));
+            self.x = columns_times(&self.rinv, &(v - v0));
             let Some((c, s)) = self.most_violated(tol_p) else {
                 return Status::Solved;
             };
@@ -865,10 +857,10 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     }
 
     /// The constraint outside `W` violated most (by more than `tol`) at the
-    /// current `x` (`M_k v − M_k v0 = a_k · x`), with the sign of its
-    /// violated side.
-    fn most_violated(&mut self, tol: T) -> Option<(Constraint, T)> {
-        self.ax = self.a * self.x;
+    /// current `x`, with the sign of its violated side (one `A x` product:
+    /// column axpys, which vectorise, unlike row dot products).
+    fn most_violated(&self, tol: T) -> Option<(Constraint, T)> {
+        let ax = self.a * self.x;
         let mut worst: Option<(Constraint, T, T)> = None;
         let mut consider = |c: Constraint, value: T, lo: T, hi: T| {
             let (excess, sign) = if value - hi > lo - value {
@@ -890,7 +882,6 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 );
             }
         }
-        let ax = self.a * self.x;
         for i in 0..M {
             if !self.in_row[i] {
                 consider(
@@ -978,22 +969,39 @@ fn upper_inverse<T: Real, const N: usize>(r: &SMatrix<T, N, N>) -> SMatrix<T, N,
     inv
 }
 
-/// `U v` for an upper-triangular `U`: column axpys over the non-zero part.
-fn upper_times<T: Real, const N: usize>(u: &SMatrix<T, N, N>, v: &SVector<T, N>) -> SVector<T, N> {
-    let mut out = SVector::<T, N>::zeros();
-    for k in 0..N {
-        out.rows_range_mut(0..=k)
-            .axpy(v[k], &u.column(k).rows_range(0..=k), T::one());
+/// `A U` for an upper-triangular `U`: column `j` is `Σ_{k ≤ j} U_kj a_k`,
+/// axpys of the contiguous columns `a_k` of `A` that skip the zeros of `U`
+/// (half the products of a dense multiply; a diagonal `U` costs `N` axpys).
+fn a_times_upper<T: Real, const N: usize, const M: usize>(
+    a: &SMatrix<T, M, N>,
+    u: &SMatrix<T, N, N>,
+) -> SMatrix<T, M, N> {
+    let mut out = SMatrix::<T, M, N>::zeros();
+    for j in 0..N {
+        let mut col = out.column_mut(j);
+        for k in 0..=j {
+            if u[(k, j)] != T::zero() {
+                col.axpy(u[(k, j)], &a.column(k), T::one());
+            }
+        }
     }
     out
 }
 
-/// `L v` for a lower-triangular `L`: column axpys over the non-zero part.
-fn lower_times<T: Real, const N: usize>(l: &SMatrix<T, N, N>, v: &SVector<T, N>) -> SVector<T, N> {
+/// `B v` as axpys of the columns of `B`, skipping the zero entries of `v`
+/// (sparse rows of `A`, a zero `f`). Used for the triangular `R⁻¹` and
+/// `R⁻ᵀ`: their zeros add exact zeros, and full fixed-length columns
+/// vectorise, which costs fewer instructions than the triangular part with
+/// run-time ranges.
+fn columns_times<T: Real, const N: usize>(
+    b: &SMatrix<T, N, N>,
+    v: &SVector<T, N>,
+) -> SVector<T, N> {
     let mut out = SVector::<T, N>::zeros();
     for k in 0..N {
-        out.rows_range_mut(k..)
-            .axpy(v[k], &l.column(k).rows_range(k..), T::one());
+        if v[k] != T::zero() {
+            out.axpy(v[k], &b.column(k), T::one());
+        }
     }
     out
 }
