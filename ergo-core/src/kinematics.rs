@@ -256,7 +256,8 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             base_position: Vector3::zeros(),
             rotation: [Matrix3::identity(); N],
             origin: [Vector3::zeros(); N],
-            axis: [Vector3::zeros(); N],
+            // The zero posture's axes; on a planar model they never change.
+            axis: core::array::from_fn(|i| model.joints()[i].axis),
             moment: [Vector3::zeros(); N],
             com: Vector3::zeros(),
             q: SVector::zeros(),
@@ -302,16 +303,13 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     }
 
     /// Every joint about ±y: each link rotation in Σ0 is `R_y(θ)`, composed
-    /// by angle addition; points move in the x–z plane.
+    /// by angle addition; points move in the x–z plane. The axes `±e_y` do
+    /// not depend on the posture and were set by [`Kinematics::new`].
     fn forward_planar(&mut self, q: &SVector<T, N>) {
         let model = self.model;
         for (i, joint) in model.joints().iter().enumerate() {
             let (s, c) = q[i].sin_cos();
-            let sign = match model.axis_kind(i) {
-                AxisKind::Coordinate { negative: true, .. } => -T::one(),
-                _ => T::one(),
-            };
-            let s = s * sign;
+            let s = s * self.axis[i].y;
             let ((cp, sp), op) = match joint.parent {
                 LinkId::Base => ((T::one(), T::zero()), Vector3::zeros()),
                 LinkId::Joint(p) => (
@@ -325,7 +323,6 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             self.moment[i] = (origin + rotate_y(ci, si, &link.com)) * link.mass;
             self.rotation[i] = rotation_y(ci, si);
             self.origin[i] = origin;
-            self.axis[i] = Vector3::new(T::zero(), sign, T::zero());
         }
     }
 
@@ -488,13 +485,30 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         self.base_position + self.base_rotation * self.com
     }
 
-    /// `a_j × r` for joint `j` (Σ0): a permutation of `r` on a planar model.
-    fn axis_cross(&self, j: usize, r: &Vector3<T>) -> Vector3<T> {
+    /// Joint `j`'s Jacobian column for the lever `r` (Σ0) in the axes of
+    /// `r0` (the base rotation, possibly scaled): `(r0 (a_j × r), r0 a_j)`.
+    /// On a planar model `a_j = ±e_y`, so this takes columns x, y and z of
+    /// `r0` instead of a cross and two products.
+    #[inline(always)]
+    fn column(&self, r0: &Matrix3<T>, j: usize, r: &Vector3<T>) -> (Vector3<T>, Vector3<T>) {
         if self.model.is_planar() {
             let a = self.axis[j].y;
-            Vector3::new(a * r.z, T::zero(), -(a * r.x))
+            let (x, y, z) = (r0.column(0), r0.column(1), r0.column(2));
+            ((x * r.z - z * r.x) * a, y * a)
         } else {
-            self.axis[j].cross(r)
+            (r0 * self.axis[j].cross(r), r0 * self.axis[j])
+        }
+    }
+
+    /// `a_j · (m + r × f)` (Σ0): the torque about joint `j` of the force `f`
+    /// at the lever `r` and the moment `m`; on a planar model only the y
+    /// components enter.
+    #[inline(always)]
+    fn axis_torque(&self, j: usize, r: &Vector3<T>, f: &Vector3<T>, m: &Vector3<T>) -> T {
+        if self.model.is_planar() {
+            self.axis[j].y * (m.y + r.z * f.x - r.x * f.z)
+        } else {
+            self.axis[j].dot(&(m + r.cross(f)))
         }
     }
 
@@ -513,8 +527,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let mut joints = SMatrix::<T, 6, N>::zeros();
         let p0 = self.point_to_base(p);
         for j in self.model.chain(link) {
-            let v = self.base_rotation * self.axis_cross(j, &(p0 - self.origin[j]));
-            let a = self.base_rotation * self.axis[j];
+            let (v, a) = self.column(&self.base_rotation, j, &(p0 - self.origin[j]));
             joints.fixed_view_mut::<3, 1>(0, j).copy_from(&v);
             joints.fixed_view_mut::<3, 1>(3, j).copy_from(&a);
         }
@@ -528,11 +541,10 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         self.jacobian(link, &p).ok_or(Error::MissingHand(side))
     }
 
-    /// `a_j × (S_j − M_j o_j)` in Σ0: the subtree's mass-weighted lever arm
-    /// turned by joint `j` (the CoM Jacobian column times `M`).
+    /// `S_j − M_j o_j` in Σ0: the mass-weighted lever arm of the subtree
+    /// moved by joint `j` about the joint.
     fn subtree_lever(&self, j: usize) -> Vector3<T> {
-        let lever = self.moment[j] - self.origin[j] * self.model.subtree_mass(j);
-        self.axis_cross(j, &lever)
+        self.moment[j] - self.origin[j] * self.model.subtree_mass(j)
     }
 
     /// The Jacobian of the whole-body CoM.
@@ -549,7 +561,8 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let mut joints = SMatrix::<T, 3, N>::zeros();
         let rotation = self.base_rotation / total;
         for j in 0..N {
-            joints.set_column(j, &(rotation * self.subtree_lever(j)));
+            let (v, _) = self.column(&rotation, j, &self.subtree_lever(j));
+            joints.set_column(j, &v);
         }
         ComJacobian { base, joints }
     }
@@ -566,7 +579,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         // The world's up in Σ0, scaled by g.
         let up = self.base_rotation.row(2).transpose() * env.gravity();
         for j in 0..N {
-            g.joints[j] = self.subtree_lever(j).dot(&up);
+            g.joints[j] = self.axis_torque(j, &self.subtree_lever(j), &up, &Vector3::zeros());
         }
         g
     }
@@ -597,7 +610,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             self.point_to_base(p),
         );
         for j in self.model.chain(link) {
-            out.joints[j] += self.axis[j].dot(&(m0 + (p0 - self.origin[j]).cross(&f0)));
+            out.joints[j] += self.axis_torque(j, &(p0 - self.origin[j]), &f0, &m0);
         }
         Some(())
     }
