@@ -500,8 +500,8 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         }
     }
 
-    /// `a_j · (m + r × f)` (Σ0): the torque about joint `j` of the force `f`
-    /// at the lever `r` and the moment `m`; on a planar model only the y
+    /// `a_j · (m + r × f)` (Σ0): the torque about joint `j` of the force
+    /// `f` at the lever `r` and the moment `m`; on a planar model only the y
     /// components enter.
     #[inline(always)]
     fn axis_torque(&self, j: usize, r: &Vector3<T>, f: &Vector3<T>, m: &Vector3<T>) -> T {
@@ -576,10 +576,10 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         g.base.fixed_rows_mut::<3>(0).copy_from(&weight);
         let arm = self.base_rotation * self.com;
         g.base.fixed_rows_mut::<3>(3).copy_from(&arm.cross(&weight));
-        // The world's up in Σ0, scaled by g.
-        let up = self.base_rotation.row(2).transpose() * env.gravity();
+        // Joint j: g times the world z of R0 (a_j × (S_j − M_j o_j)).
+        let scaled = self.base_rotation * env.gravity();
         for j in 0..N {
-            g.joints[j] = self.axis_torque(j, &self.subtree_lever(j), &up, &Vector3::zeros());
+            g.joints[j] = self.column(&scaled, j, &self.subtree_lever(j)).0.z;
         }
         g
     }
@@ -676,7 +676,7 @@ fn rotate_y<T: Real>(c: T, s: T, v: &Vector3<T>) -> Vector3<T> {
 /// `R Rot(e_k, θ)` for `s = sin θ`, `c = cos θ`: with `(i, j)` the axes
 /// after `k` in cyclic order, column i becomes `c r_i + s r_j`, column j
 /// becomes `c r_j − s r_i`, column k is unchanged.
-#[inline]
+#[inline(always)]
 fn rotate_columns<T: Real>(r: &Matrix3<T>, k: usize, s: T, c: T) -> Matrix3<T> {
     let (r0, r1, r2) = (r.column(0), r.column(1), r.column(2));
     let columns = match k {
