@@ -500,18 +500,6 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         }
     }
 
-    /// `a_j · (m + r × f)` (Σ0): the torque about joint `j` of the force
-    /// `f` at the lever `r` and the moment `m`; on a planar model only the y
-    /// components enter.
-    #[inline(always)]
-    fn axis_torque(&self, j: usize, r: &Vector3<T>, f: &Vector3<T>, m: &Vector3<T>) -> T {
-        if self.model.is_planar() {
-            self.axis[j].y * (m.y + r.z * f.x - r.x * f.z)
-        } else {
-            self.axis[j].dot(&(m + r.cross(f)))
-        }
-    }
-
     /// The geometric Jacobian of the world point `p` moving with `link`.
     ///
     /// Column of joint `j` on the link's chain: `[a_j × (p − o_j); a_j]`;
@@ -610,7 +598,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             self.point_to_base(p),
         );
         for j in self.model.chain(link) {
-            out.joints[j] += self.axis_torque(j, &(p0 - self.origin[j]), &f0, &m0);
+            out.joints[j] += self.axis[j].dot(&(m0 + (p0 - self.origin[j]).cross(&f0)));
         }
         Some(())
     }
