@@ -163,10 +163,7 @@ fn optimise(a: &Anthropometry<f64>) -> Result<(), Error> {
     let arm_model = arm::model(a, Side::Right)?;
     let muscles = ArmMuscles::mobl()?;
     // M_max over the sagittal arm's workspace (no abduction or rotation).
-    let mut range = ArmRange::sampled();
-    range.upper[1] = 0.0;
-    range.lower[2] = 0.0;
-    range.upper[2] = 0.0;
+    let range = ArmRange::sagittal();
     let mut arm_kin = Kinematics::new(&arm_model);
     let base = Posture::zero();
     let max = scan(

@@ -349,7 +349,10 @@ impl<T: Real> Task<T> {
         )
     }
 
-    fn uses_body(&self) -> bool {
+    /// Whether the phase works with the worker (the robot holds the part
+    /// out to them): CoManipulation, HandChange or Replanning. Only these
+    /// phases use the body and take optimised targets.
+    pub fn with_worker(&self) -> bool {
         matches!(
             self.state.phase,
             Phase::CoManipulation | Phase::HandChange | Phase::Replanning
@@ -366,7 +369,7 @@ impl<T: Real> Task<T> {
         if i.grip == GripState::Fault {
             return Some(Fault::Hand);
         }
-        (!i.body_fresh && self.uses_body()).then_some(Fault::StaleBody)
+        (!i.body_fresh && self.with_worker()).then_some(Fault::StaleBody)
     }
 
     fn enter(&mut self, time: T, phase: Phase, step: Step) {
@@ -387,7 +390,7 @@ impl<T: Real> Task<T> {
             self.entered = t;
             return (Motion::MoveTo(self.poses.home), Grip::Keep);
         }
-        if i.push && self.uses_body() {
+        if i.push && self.with_worker() {
             self.enter(t, P::ReturningPart, S::Moving);
             return (Motion::MoveTo(self.poses.part), Grip::Keep);
         }

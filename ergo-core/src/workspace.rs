@@ -40,6 +40,17 @@ impl<T: Real> ArmRange<T> {
         }
     }
 
+    /// [`ArmRange::sampled`] with abduction and rotation fixed at 0: the
+    /// sagittal arm's workspace, over which the sagittal model's `M_max` is
+    /// taken ([`crate::optimal_posture`]).
+    pub fn sagittal() -> Self {
+        let mut r = Self::sampled();
+        r.upper[1] = T::zero();
+        r.lower[2] = T::zero();
+        r.upper[2] = T::zero();
+        r
+    }
+
     fn validate(&self) -> Result<(), Error> {
         finite_all(&self.lower, Input::JointAngle(0))?;
         finite_all(&self.upper, Input::JointAngle(0))?;

@@ -27,8 +27,7 @@ use ergo_core::presets::{arm, sagittal};
 use ergo_core::retarget::Retarget;
 use ergo_core::sesc::Sesc;
 use ergo_core::task::{
-    Grip, GripState, Inputs, Motion, Phase, RobotLink, State, Step, Target, Task, TaskSettings,
-    Transition,
+    Grip, GripState, Inputs, Motion, RobotLink, State, Step, Target, Task, TaskSettings, Transition,
 };
 use ergo_core::trajectory::PoseTrajectory;
 use ergo_core::workspace::{ArmRange, DEFAULT_GRID, scan};
@@ -148,7 +147,8 @@ pub struct Controller {
     sides: [SideModel; 2],
     muscles: ArmMuscles<f64>,
     capacity_max: f64,
-    tool_mass: f64,
+    /// The tool, held at its centre of mass.
+    tool: Tool<f64>,
     trajectory: Option<PoseTrajectory<f64>>,
     /// Trajectory clock (s): advances only while not holding.
     clock: f64,
@@ -189,10 +189,7 @@ fn side_model(a: &Anthropometry<f64>, side: Side) -> Result<SideModel, Error> {
 /// `M_max` over the sagittal arm's workspace (no abduction or rotation),
 /// as in the polishing example.
 fn capacity_max(arm: &BodyModel<f64, 4>, muscles: &ArmMuscles<f64>) -> Result<f64, Error> {
-    let mut range = ArmRange::sampled();
-    range.upper[1] = 0.0;
-    range.lower[2] = 0.0;
-    range.upper[2] = 0.0;
+    let range = ArmRange::sagittal();
     let mut kin = Kinematics::new(arm);
     let scanned = scan(
         &mut kin,
@@ -242,7 +239,7 @@ impl Controller {
             sides,
             muscles,
             capacity_max,
-            tool_mass: scenario.tool_mass,
+            tool: Tool::new(scenario.tool_mass, Vector3::zeros())?,
             trajectory: None,
             clock: 0.0,
             last_time: None,
@@ -273,10 +270,7 @@ impl Controller {
     /// Whether the robot holds the part out to the worker (the phases in
     /// which the worker works on it).
     pub fn carrying(&self) -> bool {
-        matches!(
-            self.task.state().phase,
-            Phase::CoManipulation | Phase::HandChange | Phase::Replanning
-        )
+        self.task.with_worker()
     }
 
     /// The optimised posture to show the worker (the paper's GUI), if the
@@ -376,8 +370,7 @@ impl Controller {
         let s = self.side(hand);
         let kin = Kinematics::compute(&s.model, &b.posture)?;
         let env = Environment::default();
-        let tool = Tool::new(self.tool_mass, Vector3::zeros())?;
-        let loads = HandLoads::tool(&kin, s.side, &tool, &env)?;
+        let loads = HandLoads::tool(&kin, s.side, &self.tool, &env)?;
         let ov = overloading_torques(
             &kin,
             &s.sesc,
@@ -398,11 +391,7 @@ impl Controller {
     /// into a TCP target (§3.2).
     fn decide_target(&mut self, body: Option<&Body>) -> Result<Option<Target<f64>>, Error> {
         let state = self.task.state();
-        let waiting = state.step == Step::Waiting
-            && matches!(
-                state.phase,
-                Phase::CoManipulation | Phase::HandChange | Phase::Replanning
-            );
+        let waiting = state.step == Step::Waiting && self.task.with_worker();
         let hand = self.task.hand();
         let current = self
             .plans
@@ -436,7 +425,7 @@ impl Controller {
             &s.model,
             &s.sesc,
             s.side,
-            Tool::new(self.tool_mass, Vector3::zeros())?,
+            self.tool,
             Stance::Single(s.side),
             TorqueLimits::sagittal(),
         );
@@ -458,7 +447,8 @@ impl Controller {
         }
         // The sagittal model is planar: the part goes in front of the
         // operating shoulder, wherever the worker now stands.
-        let (base, tcp_world) = (robot_base(), robot_base() * self.tcp);
+        let base = robot_base();
+        let tcp_world = base * self.tcp;
         let mut now = sol.before.part;
         now.y = tcp_world.translation.y;
         let mut optimised = sol.after.part;

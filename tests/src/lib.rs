@@ -709,12 +709,11 @@ pub mod posture {
         muscles: &ArmMuscles<T>,
         planar: bool,
     ) -> T {
-        let mut range = ArmRange::sampled();
-        if planar {
-            range.upper[1] = T::zero();
-            range.lower[2] = T::zero();
-            range.upper[2] = T::zero();
-        }
+        let range = if planar {
+            ArmRange::sagittal()
+        } else {
+            ArmRange::sampled()
+        };
         let mut kin = Kinematics::new(arm);
         scan(
             &mut kin,

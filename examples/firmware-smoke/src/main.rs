@@ -134,10 +134,7 @@ fn posture_optimisation() -> Result<(f32, f32, f32, usize, bool), ergo_core::Err
     let arm_model = arm::model(&a, Side::Right)?;
     let muscles = ArmMuscles::mobl()?;
     let sesc = Sesc::from_model(&model);
-    let mut range = ArmRange::sampled();
-    range.upper[1] = 0.0;
-    range.lower[2] = 0.0;
-    range.upper[2] = 0.0;
+    let range = ArmRange::sagittal();
     let mut kin = Kinematics::new(&arm_model);
     let base = Posture::zero();
     let max = scan(
