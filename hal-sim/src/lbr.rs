@@ -421,10 +421,6 @@ impl LbrSim {
 }
 
 /// LBR iiwa 14 R820 axis ranges (rad), KUKA's specification.
-fn iiwa14_limits() -> Joints {
-    [170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 175.0].map(|d: f64| d.to_radians())
-}
-
 /// xorshift64*: a small seeded generator for the faults.
 #[derive(Debug)]
 struct Rng(u64);
@@ -632,8 +628,8 @@ impl Controller {
             (SessionState::CommandingActive, Some(q)) => q,
             _ => ipo,
         };
-        let limits = iiwa14_limits();
-        self.q_cmd = core::array::from_fn(|i| target[i].clamp(-limits[i], limits[i]));
+        let (lo, hi) = (self.config.robot.q_min, self.config.robot.q_max);
+        self.q_cmd = core::array::from_fn(|i| target[i].clamp(lo[i], hi[i]));
         let max = self.config.robot.torque_max;
         self.torque = core::array::from_fn(|i| self.client_torque[i].clamp(-max[i], max[i]));
         let torque_control = self.state == SessionState::CommandingActive
@@ -667,12 +663,12 @@ impl Controller {
                 self.qd = [0.0; 7];
                 return;
             };
-            let limits = iiwa14_limits();
+            let (lo, hi) = (self.config.robot.q_min, self.config.robot.q_max);
             for i in 0..7 {
                 self.q[i] += h * qd[i];
                 self.qd[i] = qd[i];
-                if self.q[i].abs() >= limits[i] {
-                    self.q[i] = self.q[i].clamp(-limits[i], limits[i]);
+                if self.q[i] <= lo[i] || self.q[i] >= hi[i] {
+                    self.q[i] = self.q[i].clamp(lo[i], hi[i]);
                     self.qd[i] = 0.0;
                 }
             }
