@@ -767,6 +767,12 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
 
     /// Everything at `q`, the supporting foot kept in place.
     fn eval(&mut self, q: &SVector<T, N>) -> Result<Point<T, N, M>, Error> {
+        let capacity = self.capacity(q)?;
+        self.eval_with(q, capacity)
+    }
+
+    /// [`Evaluator::eval`] with `M̃` given (it depends only on the arm joints).
+    fn eval_with(&mut self, q: &SVector<T, N>, capacity: T) -> Result<Point<T, N, M>, Error> {
         self.evaluations += 1;
         let p = self.problem;
         self.kin.update(&Posture {
@@ -780,7 +786,6 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
         let o = overloading_of_valid(&self.kin, p.sesc, &loads, p.stance, &zero, &p.env)?;
         let cop = Vector2::new(o.with.cop.x, o.with.cop.y);
         let part = self.kin.hand(p.hand)?;
-        let capacity = self.capacity(q)?;
         let mut rows = SVector::zeros();
         let mut n = 0;
         if let Some((link, r_t, o_t)) = &self.closure {
@@ -878,7 +883,16 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
         }
     }
 
-    /// Forward-difference Jacobians of ΔΓ, the rows and `M̃` at `x`.
+    /// Whether `M̃` depends on joint `j` (one of [`ArmCapacity::joints`]).
+    fn moves_arm(&self, j: usize) -> bool {
+        self.problem
+            .capacity
+            .is_some_and(|c| c.joints.contains(&Some(j)))
+    }
+
+    /// Forward-difference Jacobians of ΔΓ, the rows and `M̃` at `x`. `M̃` is
+    /// re-evaluated only for the arm joints: its column is exactly zero
+    /// elsewhere.
     #[allow(clippy::type_complexity)]
     fn differences(
         &mut self,
@@ -892,7 +906,11 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
             let h = step * (T::one() + x.q[j].abs());
             let mut q = x.q;
             q[j] += h;
-            let y = self.eval(&q)?;
+            let y = if self.moves_arm(j) {
+                self.eval(&q)?
+            } else {
+                self.eval_with(&q, x.capacity)?
+            };
             jt.set_column(j, &((y.torques - x.torques) / h));
             jr.set_column(j, &((y.rows - x.rows) / h));
             jc[j] = (y.capacity - x.capacity) / h;
