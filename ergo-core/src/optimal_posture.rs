@@ -49,7 +49,8 @@
 //! re-validating the SESC parameters and the muscle table.
 //!
 //! **Cost.** Each iteration: `N + 1` evaluations (forward kinematics, eq. 8,
-//! the CoP, and `M̃` on the four-joint arm), one QP, at most
+//! the CoP; `M̃` on the four-joint arm only where an arm joint moved), one
+//! QP, at most
 //! [`Settings::max_backtracks`] more evaluations; at most
 //! [`Settings::max_iterations`] iterations, plus as many restoration steps.
 //!
@@ -472,7 +473,7 @@ pub struct Settings<T> {
     pub max_iterations: usize,
     /// Converged when the QP step is at most this (rad, ∞-norm), or…
     pub step_tolerance: T,
-    /// …the decrease of `f` it predicts, `−∇fᵀd`, is at most this times
+    /// …the change of `f` it predicts, `|∇fᵀd|`, is at most this times
     /// `1 + |f|` (the step then only moves along directions `f` hardly
     /// depends on, e.g. the free arm), and…
     pub optimality_tolerance: T,
@@ -498,9 +499,16 @@ pub struct Settings<T> {
 
 impl<T: Real> Default for Settings<T> {
     /// f64: 30 iterations, step 1e-6 rad, optimality 1e-7, feasibility
-    /// 1e-6, differences 1e-7. f32: 30 iterations, step 1e-3, optimality
-    /// 1e-4, feasibility 1e-4, differences 1e-3. Both: trust radius 0.3 rad, damping 1e-6, 8 backtracks, penalty
-    /// cap 1e4.
+    /// 1e-6, differences 1e-7, damping 1e-6. f32: 30 iterations, step
+    /// 1e-3, optimality 1e-4, feasibility 1e-4, differences 1e-3, damping
+    /// 1e-4. Both: trust radius 0.3 rad, 8 backtracks, penalty cap 1e4.
+    ///
+    /// The damping bounds the condition number of the QP's Hessian by about
+    /// its inverse: 1e4 in f32 keeps its Cholesky factor accurate (1e4 ε ≈
+    /// 1e-3). With 1e-6 in f32, joints the objective hardly depends on (the
+    /// free arm) leave the Hessian singular to f32 rounding, the QP falls
+    /// back to its proximal iterations, and its steps and multipliers lose
+    /// their accuracy.
     fn default() -> Self {
         let double = T::default_epsilon() < real(1e-10);
         let pick = |a: f64, b: f64| real::<T>(if double { a } else { b });
@@ -511,7 +519,7 @@ impl<T: Real> Default for Settings<T> {
             feasibility_tolerance: pick(1e-6, 1e-4),
             trust_radius: real(0.3),
             difference_step: pick(1e-7, 1e-3),
-            damping: real(1e-6),
+            damping: pick(1e-6, 1e-4),
             max_backtracks: 8,
             max_penalty: real(1e4),
             qp: qp::Settings::default(),
@@ -919,6 +927,25 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
     }
 }
 
+/// The Gauss–Newton matrix of the objective, `Jᵀ W J + w_M ∇M̃ ∇M̃ᵀ`.
+fn gauss_newton<T: Real, const N: usize>(
+    jt: &SMatrix<T, N, N>,
+    weights: &SVector<T, N>,
+    jc: &SVector<T, N>,
+    wm: T,
+) -> SMatrix<T, N, N> {
+    let mut wj = *jt;
+    for (k, mut row) in wj.row_iter_mut().enumerate() {
+        row *= weights[k];
+    }
+    jt.tr_mul(&wj) + jc * jc.transpose() * wm
+}
+
+/// `H + δ max(1, max Hᵢᵢ) I`: the Levenberg damping of [`Settings::damping`].
+fn damped<T: Real, const N: usize>(h: &SMatrix<T, N, N>, damping: T) -> SMatrix<T, N, N> {
+    h + SMatrix::<T, N, N>::identity() * (damping * h.diagonal().max().max(T::one()))
+}
+
 /// The damped BFGS approximation of the Lagrangian's Hessian (Nocedal &
 /// Wright, Procedure 18.2), started from the Gauss–Newton matrix of the
 /// first iteration: it adds the curvature of the constraints (the foot
@@ -1182,25 +1209,21 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
             }
             let (jt, jr, jc) = ev.differences(&x, s.difference_step)?;
             let wm = ev.capacity_weight();
-            let wt = SMatrix::<T, N, N>::from_diagonal(&ev.weights);
-            let mut grad = jt.transpose() * wt * x.torques;
-            let mut h = jt.transpose() * wt * jt;
+            let mut grad = jt.tr_mul(&ev.weights.component_mul(&x.torques));
             if wm > T::zero() {
                 grad -= jc * (wm * (T::one() - x.capacity));
-                h += jc * jc.transpose() * wm;
             }
             let step_lower = SVector::from_fn(|i, _| (p.lower[i] - x.q[i]).max(-radius));
             let step_upper = SVector::from_fn(|i, _| (p.upper[i] - x.q[i]).min(radius));
             let row_lower = ev.rows.lower - x.rows;
             let row_upper = ev.rows.upper - x.rows;
-            let damp = s.damping * h.diagonal().max().max(T::one());
-            h += SMatrix::<T, N, N>::identity() * damp;
-            if let Some(m) = &mut memory {
-                m.update(&grad, &jr);
-                h = m.b
-                    + SMatrix::<T, N, N>::identity()
-                        * (s.damping * m.b.diagonal().max().max(T::one()));
-            }
+            let h = match &mut memory {
+                Some(m) => {
+                    m.update(&grad, &jr);
+                    damped(&m.b, s.damping)
+                }
+                None => damped(&gauss_newton(&jt, &ev.weights, &jc, wm), s.damping),
+            };
             let solved = self.subproblem(
                 &h,
                 &grad,
@@ -1211,9 +1234,15 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
                 &row_upper,
             );
             qp_iterations += self.qp.info().iterations;
+            // At an infeasible iterate the subproblem may be infeasible, and
+            // in f32 the dual active-set QP does not always detect it: it
+            // cycles, or ends "solved" far outside the trust box. There a
+            // step is used only if the QP met its constraints; otherwise the
+            // iterate is restored first.
+            let met = feasible || self.qp.info().primal_residual <= s.feasibility_tolerance;
             let d = match solved {
-                qp::Status::Solved => *self.qp.solution(),
-                qp::Status::Infeasible => {
+                qp::Status::Solved if met => *self.qp.solution(),
+                _ if solved == qp::Status::Infeasible || !feasible => {
                     match self.restore(ev, &x, &jr, &step_lower, &step_upper)? {
                         Some(y) => {
                             x = y;
@@ -1231,7 +1260,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
                 }
             };
             let decrease = -grad.dot(&d);
-            let flat = decrease <= s.optimality_tolerance * (T::one() + f.abs());
+            let flat = decrease.abs() <= s.optimality_tolerance * (T::one() + f.abs());
             if feasible && (d.amax() <= s.step_tolerance || flat) {
                 status = Status::Converged;
                 break;
@@ -1255,7 +1284,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
                     // The radius follows the accepted step: doubled after a
                     // full step, shrunk to a shortened one.
                     radius = if alpha < T::one() {
-                        (d.amax() * alpha).max(s.step_tolerance)
+                        (d.amax() * alpha).clamp(s.step_tolerance, s.trust_radius)
                     } else {
                         (radius + radius).min(s.trust_radius)
                     };
