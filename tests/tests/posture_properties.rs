@@ -198,16 +198,18 @@ fn f32_agrees_with_f64() {
     assert!((a - b).abs() <= 0.01 * a, "f64 {a} vs f32 {b}");
 }
 
-/// The whole-body optimiser in f32 holds the f64 optimum: seeded with the
-/// f64 solution (cast to f32), the f32 solve ends feasible with an objective
-/// within 0.1 % of f64's (measured: 4e-5 %, 10.112453 against 10.112449;
-/// it ends `Stalled`, stationary to f32 rounding).
-/// The bound covers the f32 forward differences (step 1e-3) and
-/// tolerances (1e-4) of [`Settings::default`]. The cold f32 solve from the
-/// test start is only required to be feasible: it stops in another basin
-/// (objective 33.6 after 24 iterations), see `NOTES-wholebody.md`.
+/// The whole-body optimiser in f32 (an M4-class board) finds the f64
+/// optimum's objective from the test's cold start, within 1 % (measured:
+/// 0.13 %, 10.1259 against 10.1124), and holds it when seeded with the f64
+/// solution (cast to f32), within 0.1 % (measured 1e-7 relative; it ends
+/// `Stalled`, stationary to f32 rounding). The bounds cover the f32 forward
+/// differences (step 1e-3) and tolerances (optimality 1e-4 of `1 + f`,
+/// feasibility 1e-4) of [`Settings::default`]. Before the f32 damping of
+/// [`Settings::default`] was raised to 1e-4, the cold f32 solve stopped at
+/// 33.6 after 24 iterations: its QPs ran on a Hessian singular to f32
+/// rounding.
 #[test]
-fn whole_body_f32_holds_the_f64_optimum() {
+fn whole_body_f32_agrees_with_f64() {
     const J: usize = whole_body::JOINTS;
     let w = Setup::<f64, J>::whole_body();
     let long = Settings {
@@ -225,18 +227,24 @@ fn whole_body_f32_holds_the_f64_optimum() {
     let cold = opt32
         .solve(&w32.problem(false), &w32.start, Start::Cold)
         .expect("solve");
-    assert!(cold.info.feasible, "cold f32 {:?}", cold.status);
     w32.seeds = vec![r.posture.q.map(|q| q as f32)];
     let seeded = opt32
         .solve(&w32.problem(true), &w32.start, Start::Cold)
         .expect("solve");
-    let (a, b) = (r.after.objective, f64::from(seeded.after.objective));
-    println!(
-        "f64 {a} {:?}, f32 cold {} {:?}, f32 seeded {b} {:?}",
-        r.status, cold.after.objective, cold.status, seeded.status
+    let a = r.after.objective;
+    let (b, c) = (
+        f64::from(cold.after.objective),
+        f64::from(seeded.after.objective),
     );
+    println!(
+        "f64 {a} {:?}, f32 cold {b} {:?}, f32 seeded {c} {:?}",
+        r.status, cold.status, seeded.status
+    );
+    assert!(cold.info.feasible, "cold f32 {:?}", cold.status);
+    assert_eq!(cold.status, Status::Converged);
+    assert!((a - b).abs() <= 1e-2 * a, "f64 {a} vs f32 cold {b}");
     assert!(seeded.info.feasible);
-    assert!((a - b).abs() <= 1e-3 * a, "f64 {a} vs f32 {b}");
+    assert!((a - c).abs() <= 1e-3 * a, "f64 {a} vs f32 seeded {c}");
 }
 
 /// A tool axis held within 10° of horizontal-forward: the optimum keeps it
