@@ -498,8 +498,8 @@ pub struct Settings<T> {
 }
 
 impl<T: Real> Default for Settings<T> {
-    /// f64: 30 iterations, step 1e-6 rad, optimality 1e-7, feasibility
-    /// 1e-6, differences 1e-7, damping 1e-6. f32: 30 iterations, step
+    /// f64: 50 iterations, step 1e-6 rad, optimality 1e-7, feasibility
+    /// 1e-6, differences 1e-7, damping 1e-6. f32: 50 iterations, step
     /// 1e-3, optimality 1e-4, feasibility 1e-4, differences 1e-3, damping
     /// 1e-4. Both: trust radius 0.3 rad, 8 backtracks, penalty cap 1e4.
     ///
@@ -513,7 +513,7 @@ impl<T: Real> Default for Settings<T> {
         let double = T::default_epsilon() < real(1e-10);
         let pick = |a: f64, b: f64| real::<T>(if double { a } else { b });
         Self {
-            max_iterations: 30,
+            max_iterations: 50,
             step_tolerance: pick(1e-6, 1e-3),
             optimality_tolerance: pick(1e-7, 1e-4),
             feasibility_tolerance: pick(1e-6, 1e-4),
@@ -629,6 +629,34 @@ pub enum Start {
     /// From the previous solution (if any) and the QP's last working set;
     /// weights and feet still come from the given posture.
     Warm,
+}
+
+/// Second-order corrections per line search. One correction leaves a
+/// residual of the foot closure's curvature that can still outweigh the
+/// decrease of `f` in the merit function on the whole body; each costs one
+/// evaluation and one QP with unchanged matrices.
+const CORRECTIONS: usize = 3;
+
+/// Growth of the trust radius after a full step.
+const GROWTH: f64 = 4.0;
+
+/// Floor of the trust radius after a shortened step, relative to the QP
+/// step.
+const SHRINK: f64 = 0.25;
+
+/// The trust radius for the next iteration after a step of ∞-norm `step`
+/// accepted at `alpha`: grown by [`GROWTH`] after a full step; after a
+/// shortened one, the accepted length but at least [`SHRINK`] of the step
+/// tried. A rejected trial costs one evaluation, regrowing a collapsed radius
+/// whole iterations (`N + 1` evaluations each), so the radius errs on the
+/// large side.
+fn next_radius<T: Real>(radius: T, step: T, alpha: T, s: &Settings<T>) -> T {
+    let next = if alpha < T::one() {
+        (step * alpha).max(step * real(SHRINK))
+    } else {
+        radius * real(GROWTH)
+    };
+    next.clamp(s.step_tolerance, s.trust_radius)
 }
 
 /// +∞ in `T`.
@@ -1281,13 +1309,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
                         ..Curvature::new()
                     });
                     m.remember(y.q - x.q, grad, jr, lambda);
-                    // The radius follows the accepted step: doubled after a
-                    // full step, shrunk to a shortened one.
-                    radius = if alpha < T::one() {
-                        (d.amax() * alpha).clamp(s.step_tolerance, s.trust_radius)
-                    } else {
-                        (radius + radius).min(s.trust_radius)
-                    };
+                    radius = next_radius(radius, d.amax(), alpha, &s);
                     x = y;
                 }
                 None => {
@@ -1342,9 +1364,11 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
     }
 
     /// Armijo backtracking on the ℓ1 merit function. When the full step is
-    /// rejected, a second-order correction is tried first (Nocedal & Wright
+    /// rejected, second-order corrections are tried first (Nocedal & Wright
     /// §18.3): the QP again with its rows shifted by the linearisation error
-    /// at `x + d`, against the Maratos effect near curved active constraints.
+    /// at `x + d`, against the Maratos effect near curved active constraints
+    /// (the foot closure), repeated from each corrected step up to
+    /// [`CORRECTIONS`] times.
     #[allow(clippy::too_many_arguments)]
     fn line_search(
         &mut self,
@@ -1365,8 +1389,13 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         if accepts(ev, &full, T::one()) {
             return Ok(Some((full, T::one())));
         }
-        if let Some(d2) = self.correction(ev, &full, d, jr) {
-            let y = ev.eval_step(&x.q, &d2)?;
+        let (mut y, mut step) = (full, *d);
+        for _ in 0..CORRECTIONS {
+            let Some(d2) = self.correction(ev, &y, &step, jr) else {
+                break;
+            };
+            y = ev.eval_step(&x.q, &d2)?;
+            step = d2;
             if accepts(ev, &y, T::one()) {
                 return Ok(Some((y, T::one())));
             }

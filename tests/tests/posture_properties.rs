@@ -153,8 +153,8 @@ fn whole_body_keeps_both_feet_planted() {
         let k = Kinematics::compute(&w.model, posture).expect("kin");
         Side::BOTH.map(|s| k.heel_toe(s).expect("foot"))
     };
-    // The default budget of 30 iterations ends a few per mille above the
-    // converged objective (67 iterations); the posture is feasible either way.
+    // The cold solve converges within the default budget (46 of 50
+    // iterations).
     let mut opt =
         Optimizer::<f64, 23, WHOLE_BODY_ROWS>::new(Settings::default()).expect("optimiser");
     let r = opt.solve(&p, &w.start, Start::Cold).expect("solve");
@@ -162,6 +162,7 @@ fn whole_body_keeps_both_feet_planted() {
         "{:?} {:?} objective {} -> {}",
         r.status, r.info, r.before.objective, r.after.objective
     );
+    assert_eq!(r.status, Status::Converged, "{:?}", r.info);
     assert!(r.info.feasible, "{:?} {:?}", r.status, r.info);
     assert!(r.after.objective < r.before.objective);
     assert!(r.after.capacity.expect("capacity") >= 0.8 - 1e-6);
