@@ -3,9 +3,10 @@
 //! `tests/refgen/posture_whole_body_ref.py` for the whole body standing on
 //! both feet; data in `tests/data/posture/`): from 50 start postures each,
 //! ergo's optimum is feasible, and its objective is within 1 % of the
-//! reference's or better wherever the reference found a feasible optimum:
-//! in every case on the sagittal model, in all but 2 of 24 on the whole body
-//! (cases 35 and 38, see the whole-body test).
+//! reference's or better wherever the reference found a feasible optimum,
+//! in every case. ergo's method is local; the test's documented multi-start
+//! is 15 seeds along the joint box's diagonal, and on the whole body also
+//! the 16 trunk octants (see the whole-body test).
 
 use ergo_core::cop::Stance;
 use ergo_core::kinematics::Posture;
@@ -62,6 +63,7 @@ fn compare<const N: usize, const M: usize>(
     model: &BodyModel<f64, N>,
     base: &Problem<'_, f64, N>,
     settings: Settings<f64>,
+    octants: Option<(usize, [usize; 4])>,
     tolerated: usize,
 ) -> (usize, usize) {
     let mut problem = *base;
@@ -69,10 +71,14 @@ fn compare<const N: usize, const M: usize>(
     problem.upper = SVector::from_column_slice(&r.upper);
     problem.cop_margin = r.cop_margin;
     // A documented multi-start: 15 seeds evenly along the diagonal of the
-    // joint box (at k/16), generic, not tuned to the optima.
-    let seeds: Vec<SVector<f64, N>> = (1..16)
+    // joint box (at k/16), and the trunk octants if given; generic, not
+    // tuned to the optima.
+    let mut seeds: Vec<SVector<f64, N>> = (1..16)
         .map(|k| problem.lower + (problem.upper - problem.lower) * (f64::from(k) / 16.0))
         .collect();
+    if let Some((trunk, arm)) = octants {
+        seeds.extend(trunk_octants(&problem.lower, &problem.upper, trunk, &arm));
+    }
     problem.seeds = &seeds;
     let mut opt = Optimizer::<f64, N, M>::new(settings).expect("optimiser");
     let (mut compared, mut better, mut worse) = (0, 0, 0);
@@ -145,6 +151,33 @@ fn compare<const N: usize, const M: usize>(
     (compared, better)
 }
 
+/// The 16 seeds of the trunk's orientation octants: every joint at
+/// mid-range except the three trunk joints from `trunk` (flexion, bending,
+/// rotation), each at 1/10 or 9/10 of its range (the 8 sign patterns), and
+/// the operating arm's joints `arm`, all at 1/10 or all at 9/10.
+fn trunk_octants<const N: usize>(
+    lower: &SVector<f64, N>,
+    upper: &SVector<f64, N>,
+    trunk: usize,
+    arm: &[usize; 4],
+) -> Vec<SVector<f64, N>> {
+    let at = |q: &mut SVector<f64, N>, j: usize, high: bool| {
+        q[j] = lower[j] + (upper[j] - lower[j]) * if high { 0.9 } else { 0.1 };
+    };
+    (0..16)
+        .map(|pattern: usize| {
+            let mut q = (lower + upper) * 0.5;
+            for i in 0..3 {
+                at(&mut q, trunk + i, pattern & (1 << i) != 0);
+            }
+            for &j in arm {
+                at(&mut q, j, pattern & 8 != 0);
+            }
+            q
+        })
+        .collect()
+}
+
 #[test]
 fn optima_match_scipy_slsqp_on_the_sagittal_problem() {
     let r: Reference = oracle::load("posture/sagittal.json");
@@ -183,7 +216,8 @@ fn optima_match_scipy_slsqp_on_the_sagittal_problem() {
         max: r.capacity_max,
         term: CapacityTerm::AtLeast(r.threshold),
     });
-    let (compared, _) = compare::<{ sagittal::JOINTS }, 8>(&r, &model, &p, Settings::default(), 0);
+    let (compared, _) =
+        compare::<{ sagittal::JOINTS }, 8>(&r, &model, &p, Settings::default(), None, 0);
     assert!(compared >= 45, "{compared}");
 }
 
@@ -217,24 +251,20 @@ fn optima_match_scipy_slsqp_on_the_whole_body_problem() {
         max: r.capacity_max,
         term: CapacityTerm::AtLeast(r.threshold),
     });
-    // 100 iterations per start: the default 30 leaves 5 of the 50 starts a
-    // few 1e-6 short of feasibility. The issue's target is "within 1 % in
-    // every case"; with the 15 box-diagonal seeds the local SQP ends in a
-    // worse local optimum than the best of SLSQP and IPOPT in 2 of the 24
-    // comparable cases (with the former 3 seeds: 7) and better in 12.
-    // Case 35 (7.03 against SLSQP's 6.00) and case 38 (6.60 against 6.19):
-    // the reference optima turn the trunk one way (lumbar flexion and
-    // rotation −0.5, in case 38 bending +0.5, the left arm near its lower
-    // bounds), ergo's the other way (rotation +0.5; in case 38 also flexion
-    // +0.5 and bending −0.5). Those mixed-sign corners lie near no point of
-    // the box diagonal, where all joints move together. Started from the
-    // reference optimum ergo converges there with the same objective:
-    // the models agree, the seeds miss that basin. This bound guards that
-    // state until the target is met.
-    let settings = Settings {
-        max_iterations: 100,
-        ..Settings::default()
-    };
-    let (compared, _) = compare::<{ whole_body::JOINTS }, 20>(&r, &model, &p, settings, 2);
+    // The issue's target, "within 1 % in every case", holds with 31 seeds:
+    // the 15 of the box diagonal and the 16 trunk octants. With the diagonal
+    // alone the local SQP ended in a worse local optimum than the best of
+    // SLSQP and IPOPT in 2 of the 24 comparable cases, 35 (7.03 against
+    // SLSQP's 6.00) and 38 (6.60 against 6.19): the reference optima extend
+    // the trunk and turn it one way (lumbar flexion and rotation −0.5, in
+    // case 38 bending +0.5) with the operating arm raised and the free arm
+    // near its lower bounds; along the diagonal all joints move together,
+    // so no seed has the trunk low and the operating arm high. The octant
+    // seeds are generic too (the trunk's 8 sign patterns, the operating arm
+    // raised or lowered), not the reference optima.
+    let arm = core::array::from_fn(|i| whole_body::RIGHT_ARM + i);
+    let octants = Some((whole_body::LUMBAR, arm));
+    let (compared, _) =
+        compare::<{ whole_body::JOINTS }, 20>(&r, &model, &p, Settings::default(), octants, 0);
     assert!(compared >= 20, "{compared}");
 }
