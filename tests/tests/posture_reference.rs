@@ -262,8 +262,8 @@ fn optima_match_scipy_slsqp_on_the_whole_body_problem() {
     // so no seed has the trunk low and the operating arm high. The octant
     // seeds are generic too (the trunk's 8 sign patterns, the operating arm
     // raised or lowered), not the reference optima.
-    let arm = core::array::from_fn(|i| whole_body::RIGHT_ARM + i);
-    let octants = Some((whole_body::LUMBAR, arm));
+    let operating = core::array::from_fn(|i| whole_body::RIGHT_ARM + i);
+    let octants = Some((whole_body::LUMBAR, operating));
     let (compared, _) =
         compare::<{ whole_body::JOINTS }, 20>(&r, &model, &p, Settings::default(), octants, 0);
     assert!(compared >= 20, "{compared}");
