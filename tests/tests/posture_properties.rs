@@ -201,7 +201,7 @@ fn f32_agrees_with_f64() {
 
 /// The whole-body optimiser in f32 (an M4-class board) finds the f64
 /// optimum's objective from the test's cold start, within 1 % (measured:
-/// 0.13 %, 10.1259 against 10.1124), and holds it when seeded with the f64
+/// 0.06 %, 10.1181 against 10.1124), and holds it when seeded with the f64
 /// solution (cast to f32), within 0.1 % (measured 1e-7 relative; it ends
 /// `Stalled`, stationary to f32 rounding). The bounds cover the f32 forward
 /// differences (step 1e-3) and tolerances (optimality 1e-4 of `1 + f`,
