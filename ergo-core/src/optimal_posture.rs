@@ -49,7 +49,8 @@
 //! re-validating the SESC parameters and the muscle table.
 //!
 //! **Cost.** Each iteration: `N + 1` evaluations (forward kinematics, eq. 8,
-//! the CoP, and `M̃` on the four-joint arm), one QP, at most
+//! the CoP; `M̃` on the four-joint arm only where an arm joint moved), one
+//! QP, at most
 //! [`Settings::max_backtracks`] more evaluations; at most
 //! [`Settings::max_iterations`] iterations, plus as many restoration steps.
 //!
@@ -472,7 +473,7 @@ pub struct Settings<T> {
     pub max_iterations: usize,
     /// Converged when the QP step is at most this (rad, ∞-norm), or…
     pub step_tolerance: T,
-    /// …the decrease of `f` it predicts, `−∇fᵀd`, is at most this times
+    /// …the change of `f` it predicts, `|∇fᵀd|`, is at most this times
     /// `1 + |f|` (the step then only moves along directions `f` hardly
     /// depends on, e.g. the free arm), and…
     pub optimality_tolerance: T,
@@ -497,21 +498,28 @@ pub struct Settings<T> {
 }
 
 impl<T: Real> Default for Settings<T> {
-    /// f64: 30 iterations, step 1e-6 rad, optimality 1e-7, feasibility
-    /// 1e-6, differences 1e-7. f32: 30 iterations, step 1e-3, optimality
-    /// 1e-4, feasibility 1e-4, differences 1e-3. Both: trust radius 0.3 rad, damping 1e-6, 8 backtracks, penalty
-    /// cap 1e4.
+    /// f64: 50 iterations, step 1e-6 rad, optimality 1e-7, feasibility
+    /// 1e-6, differences 1e-7, damping 1e-6. f32: 50 iterations, step
+    /// 1e-3, optimality 1e-4, feasibility 1e-4, differences 1e-3, damping
+    /// 1e-4. Both: trust radius 0.3 rad, 8 backtracks, penalty cap 1e4.
+    ///
+    /// The damping bounds the condition number of the QP's Hessian by about
+    /// its inverse: 1e4 in f32 keeps its Cholesky factor accurate (1e4 ε ≈
+    /// 1e-3). With 1e-6 in f32, joints the objective hardly depends on (the
+    /// free arm) leave the Hessian singular to f32 rounding, the QP falls
+    /// back to its proximal iterations, and its steps and multipliers lose
+    /// their accuracy.
     fn default() -> Self {
         let double = T::default_epsilon() < real(1e-10);
         let pick = |a: f64, b: f64| real::<T>(if double { a } else { b });
         Self {
-            max_iterations: 30,
+            max_iterations: 50,
             step_tolerance: pick(1e-6, 1e-3),
             optimality_tolerance: pick(1e-7, 1e-4),
             feasibility_tolerance: pick(1e-6, 1e-4),
             trust_radius: real(0.3),
             difference_step: pick(1e-7, 1e-3),
-            damping: real(1e-6),
+            damping: pick(1e-6, 1e-4),
             max_backtracks: 8,
             max_penalty: real(1e4),
             qp: qp::Settings::default(),
@@ -621,6 +629,34 @@ pub enum Start {
     /// From the previous solution (if any) and the QP's last working set;
     /// weights and feet still come from the given posture.
     Warm,
+}
+
+/// Second-order corrections per line search. One correction leaves a
+/// residual of the foot closure's curvature that can still outweigh the
+/// decrease of `f` in the merit function on the whole body; each costs one
+/// evaluation and one QP with unchanged matrices.
+const CORRECTIONS: usize = 3;
+
+/// Growth of the trust radius after a full step.
+const GROWTH: f64 = 4.0;
+
+/// Floor of the trust radius after a shortened step, relative to the QP
+/// step.
+const SHRINK: f64 = 0.25;
+
+/// The trust radius for the next iteration after a step of ∞-norm `step`
+/// accepted at `alpha`: grown by [`GROWTH`] after a full step; after a
+/// shortened one, the accepted length but at least [`SHRINK`] of the step
+/// tried. A rejected trial costs one evaluation, regrowing a collapsed radius
+/// whole iterations (`N + 1` evaluations each), so the radius errs on the
+/// large side.
+fn next_radius<T: Real>(radius: T, step: T, alpha: T, s: &Settings<T>) -> T {
+    let next = if alpha < T::one() {
+        (step * alpha).max(step * real(SHRINK))
+    } else {
+        radius * real(GROWTH)
+    };
+    next.clamp(s.step_tolerance, s.trust_radius)
 }
 
 /// +∞ in `T`.
@@ -767,6 +803,12 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
 
     /// Everything at `q`, the supporting foot kept in place.
     fn eval(&mut self, q: &SVector<T, N>) -> Result<Point<T, N, M>, Error> {
+        let capacity = self.capacity(q)?;
+        self.eval_with(q, capacity)
+    }
+
+    /// [`Evaluator::eval`] with `M̃` given (it depends only on the arm joints).
+    fn eval_with(&mut self, q: &SVector<T, N>, capacity: T) -> Result<Point<T, N, M>, Error> {
         self.evaluations += 1;
         let p = self.problem;
         self.kin.update(&Posture {
@@ -780,7 +822,6 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
         let o = overloading_of_valid(&self.kin, p.sesc, &loads, p.stance, &zero, &p.env)?;
         let cop = Vector2::new(o.with.cop.x, o.with.cop.y);
         let part = self.kin.hand(p.hand)?;
-        let capacity = self.capacity(q)?;
         let mut rows = SVector::zeros();
         let mut n = 0;
         if let Some((link, r_t, o_t)) = &self.closure {
@@ -878,7 +919,16 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
         }
     }
 
-    /// Forward-difference Jacobians of ΔΓ, the rows and `M̃` at `x`.
+    /// Whether `M̃` depends on joint `j` (one of [`ArmCapacity::joints`]).
+    fn moves_arm(&self, j: usize) -> bool {
+        self.problem
+            .capacity
+            .is_some_and(|c| c.joints.contains(&Some(j)))
+    }
+
+    /// Forward-difference Jacobians of ΔΓ, the rows and `M̃` at `x`. `M̃` is
+    /// re-evaluated only for the arm joints: its column is exactly zero
+    /// elsewhere.
     #[allow(clippy::type_complexity)]
     fn differences(
         &mut self,
@@ -892,13 +942,36 @@ impl<'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'p, 'm, T, N, M>
             let h = step * (T::one() + x.q[j].abs());
             let mut q = x.q;
             q[j] += h;
-            let y = self.eval(&q)?;
+            let y = if self.moves_arm(j) {
+                self.eval(&q)?
+            } else {
+                self.eval_with(&q, x.capacity)?
+            };
             jt.set_column(j, &((y.torques - x.torques) / h));
             jr.set_column(j, &((y.rows - x.rows) / h));
             jc[j] = (y.capacity - x.capacity) / h;
         }
         Ok((jt, jr, jc))
     }
+}
+
+/// The Gauss–Newton matrix of the objective, `Jᵀ W J + w_M ∇M̃ ∇M̃ᵀ`.
+fn gauss_newton<T: Real, const N: usize>(
+    jt: &SMatrix<T, N, N>,
+    weights: &SVector<T, N>,
+    jc: &SVector<T, N>,
+    wm: T,
+) -> SMatrix<T, N, N> {
+    let mut wj = *jt;
+    for (k, mut row) in wj.row_iter_mut().enumerate() {
+        row *= weights[k];
+    }
+    jt.tr_mul(&wj) + jc * jc.transpose() * wm
+}
+
+/// `H + δ max(1, max Hᵢᵢ) I`: the Levenberg damping of [`Settings::damping`].
+fn damped<T: Real, const N: usize>(h: &SMatrix<T, N, N>, damping: T) -> SMatrix<T, N, N> {
+    h + SMatrix::<T, N, N>::identity() * (damping * h.diagonal().max().max(T::one()))
 }
 
 /// The damped BFGS approximation of the Lagrangian's Hessian (Nocedal &
@@ -1164,25 +1237,21 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
             }
             let (jt, jr, jc) = ev.differences(&x, s.difference_step)?;
             let wm = ev.capacity_weight();
-            let wt = SMatrix::<T, N, N>::from_diagonal(&ev.weights);
-            let mut grad = jt.transpose() * wt * x.torques;
-            let mut h = jt.transpose() * wt * jt;
+            let mut grad = jt.tr_mul(&ev.weights.component_mul(&x.torques));
             if wm > T::zero() {
                 grad -= jc * (wm * (T::one() - x.capacity));
-                h += jc * jc.transpose() * wm;
             }
             let step_lower = SVector::from_fn(|i, _| (p.lower[i] - x.q[i]).max(-radius));
             let step_upper = SVector::from_fn(|i, _| (p.upper[i] - x.q[i]).min(radius));
             let row_lower = ev.rows.lower - x.rows;
             let row_upper = ev.rows.upper - x.rows;
-            let damp = s.damping * h.diagonal().max().max(T::one());
-            h += SMatrix::<T, N, N>::identity() * damp;
-            if let Some(m) = &mut memory {
-                m.update(&grad, &jr);
-                h = m.b
-                    + SMatrix::<T, N, N>::identity()
-                        * (s.damping * m.b.diagonal().max().max(T::one()));
-            }
+            let h = match &mut memory {
+                Some(m) => {
+                    m.update(&grad, &jr);
+                    damped(&m.b, s.damping)
+                }
+                None => damped(&gauss_newton(&jt, &ev.weights, &jc, wm), s.damping),
+            };
             let solved = self.subproblem(
                 &h,
                 &grad,
@@ -1193,9 +1262,15 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
                 &row_upper,
             );
             qp_iterations += self.qp.info().iterations;
+            // At an infeasible iterate the subproblem may be infeasible, and
+            // in f32 the dual active-set QP does not always detect it: it
+            // cycles, or ends "solved" far outside the trust box. There a
+            // step is used only if the QP met its constraints; otherwise the
+            // iterate is restored first.
+            let met = feasible || self.qp.info().primal_residual <= s.feasibility_tolerance;
             let d = match solved {
-                qp::Status::Solved => *self.qp.solution(),
-                qp::Status::Infeasible => {
+                qp::Status::Solved if met => *self.qp.solution(),
+                _ if solved == qp::Status::Infeasible || !feasible => {
                     match self.restore(ev, &x, &jr, &step_lower, &step_upper)? {
                         Some(y) => {
                             x = y;
@@ -1213,7 +1288,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
                 }
             };
             let decrease = -grad.dot(&d);
-            let flat = decrease <= s.optimality_tolerance * (T::one() + f.abs());
+            let flat = decrease.abs() <= s.optimality_tolerance * (T::one() + f.abs());
             if feasible && (d.amax() <= s.step_tolerance || flat) {
                 status = Status::Converged;
                 break;
@@ -1234,13 +1309,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
                         ..Curvature::new()
                     });
                     m.remember(y.q - x.q, grad, jr, lambda);
-                    // The radius follows the accepted step: doubled after a
-                    // full step, shrunk to a shortened one.
-                    radius = if alpha < T::one() {
-                        (d.amax() * alpha).max(s.step_tolerance)
-                    } else {
-                        (radius + radius).min(s.trust_radius)
-                    };
+                    radius = next_radius(radius, d.amax(), alpha, &s);
                     x = y;
                 }
                 None => {
@@ -1295,9 +1364,11 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
     }
 
     /// Armijo backtracking on the ℓ1 merit function. When the full step is
-    /// rejected, a second-order correction is tried first (Nocedal & Wright
+    /// rejected, second-order corrections are tried first (Nocedal & Wright
     /// §18.3): the QP again with its rows shifted by the linearisation error
-    /// at `x + d`, against the Maratos effect near curved active constraints.
+    /// at `x + d`, against the Maratos effect near curved active constraints
+    /// (the foot closure), repeated from each corrected step up to
+    /// [`CORRECTIONS`] times.
     #[allow(clippy::too_many_arguments)]
     fn line_search(
         &mut self,
@@ -1318,8 +1389,13 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         if accepts(ev, &full, T::one()) {
             return Ok(Some((full, T::one())));
         }
-        if let Some(d2) = self.correction(ev, &full, d, jr) {
-            let y = ev.eval_step(&x.q, &d2)?;
+        let (mut y, mut step) = (full, *d);
+        for _ in 0..CORRECTIONS {
+            let Some(d2) = self.correction(ev, &y, &step, jr) else {
+                break;
+            };
+            y = ev.eval_step(&x.q, &d2)?;
+            step = d2;
             if accepts(ev, &y, T::one()) {
                 return Ok(Some((y, T::one())));
             }
