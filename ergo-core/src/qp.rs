@@ -264,6 +264,8 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     general_rows: SMatrix<T, N, M>,
     /// Proximal weight ε, zero when `H` is positive definite.
     eps: T,
+    /// Whether `H` is diagonal (then so are `R` and `R⁻¹`).
+    diagonal: bool,
     /// `v0 = R⁻ᵀ f` of the current solve.
     v0: SVector<T, N>,
     /// The signed shifted bound `b_i` of each working-set entry (see
@@ -312,6 +314,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             bound_rows: SMatrix::zeros(),
             general_rows: SMatrix::zeros(),
             eps: T::zero(),
+            diagonal: false,
             v0: SVector::zeros(),
             ws_bound: SVector::zeros(),
             in_bound: [false; N],
@@ -390,11 +393,12 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 }
             }
         }
-        let sym = (h + h.transpose()) * real::<T>(0.5);
+        let sym = SMatrix::<T, N, N>::from_fn(|i, j| (h[(i, j)] + h[(j, i)]) * real(0.5));
+        let diagonal = (0..N).all(|j| (0..N).all(|i| i == j || sym[(i, j)] == T::zero()));
         let diag = (0..N).fold(T::zero(), |m, i| m.max(sym[(i, i)].abs()));
         // Positive definite "enough": every Cholesky pivot above the pivot
         // tolerance times the largest diagonal entry; otherwise proximal.
-        let definite = cholesky(&sym).filter(|l| {
+        let definite = factor(&sym, diagonal).filter(|l| {
             (0..N).all(|i| l[(i, i)] * l[(i, i)] > self.settings.pivot_tolerance * diag)
         });
         let (chol, eps) = match definite {
@@ -402,15 +406,17 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             None => {
                 let eps = self.settings.proximal_weight * diag.max(T::one());
                 let shifted = sym + SMatrix::<T, N, N>::identity() * eps;
-                (cholesky(&shifted).ok_or(QpError::Indefinite)?, eps)
+                (factor(&shifted, diagonal).ok_or(QpError::Indefinite)?, eps)
             }
         };
         self.h = sym;
         self.a = *a;
         self.eps = eps;
-        self.rinv = upper_inverse(&chol.transpose());
-        self.bound_rows = self.rinv.transpose();
-        self.general_rows = a_times_upper(a, &self.rinv).transpose();
+        self.diagonal = diagonal;
+        lower_inverse(&chol, &mut self.bound_rows);
+        self.rinv.tr_copy_from(&self.bound_rows);
+        self.general_rows
+            .tr_copy_from(&a_times_upper(a, &self.rinv));
         // The working set's factorisation depends on M: rebuild it.
         let kept = self.len;
         self.len = 0;
@@ -486,6 +492,15 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         match c {
             Constraint::Bound(i) => (self.lower[i], self.upper[i]),
             Constraint::Row(i) => (self.row_lower[i], self.row_upper[i]),
+        }
+    }
+
+    /// `B v` for `B = R⁻¹` or `R⁻ᵀ`: a scaling when `H` is diagonal.
+    fn triangular_times(&self, b: &SMatrix<T, N, N>, v: &SVector<T, N>) -> SVector<T, N> {
+        if self.diagonal {
+            v.component_mul(&b.diagonal())
+        } else {
+            columns_times(b, v)
         }
     }
 
@@ -695,7 +710,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// One strictly convex solve with linear term `f`.
     fn solve_inner(&mut self, f: &SVector<T, N>, iterations: &mut usize) -> Status {
         // v0 = R⁻ᵀ f; the shifts m_c · v0 are needed only for the working set.
-        let v0 = columns_times(&self.bound_rows, f);
+        let v0 = self.triangular_times(&self.bound_rows, f);
         self.v0 = v0;
         for i in 0..self.len {
             let (c, s, _) = self.ws[i];
@@ -742,7 +757,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 let (c, s, _) = self.ws[i];
                 v.axpy(-(self.lambda[i] * s), &self.row(c), T::one());
             }
-            self.x = columns_times(&self.rinv, &(v - v0));
+            self.x = self.triangular_times(&self.rinv, &(v - v0));
             let Some((c, s)) = self.most_violated(tol_p) else {
                 return Status::Solved;
             };
@@ -860,7 +875,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// current `x`, with the sign of its violated side (one `A x` product:
     /// column axpys, which vectorise, unlike row dot products).
     fn most_violated(&self, tol: T) -> Option<(Constraint, T)> {
-        let ax = self.a * self.x;
+        let ax = columns_times(&self.a, &self.x);
         let mut worst: Option<(Constraint, T, T)> = None;
         let mut consider = |c: Constraint, value: T, lo: T, hi: T| {
             let (excess, sign) = if value - hi > lo - value {
@@ -902,13 +917,14 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         for i in 0..N {
             primal = primal.max(self.lower[i] - x[i]).max(x[i] - self.upper[i]);
         }
-        let ax = self.a * x;
+        let ax = columns_times(&self.a, x);
         for i in 0..M {
             primal = primal
                 .max(self.row_lower[i] - ax[i])
                 .max(ax[i] - self.row_upper[i]);
         }
-        let mut g = self.h * x + self.f;
+        let hx = columns_times(&self.h, x);
+        let mut g = hx + self.f;
         for (c, l) in self.multipliers() {
             match c {
                 Constraint::Bound(i) => g[i] += l,
@@ -917,7 +933,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         }
         info.primal_residual = primal;
         info.dual_residual = g.amax();
-        info.objective = (x.dot(&(self.h * x)) * real(0.5)) + self.f.dot(x);
+        info.objective = (x.dot(&hx) * real(0.5)) + self.f.dot(x);
     }
 }
 
@@ -950,23 +966,39 @@ fn check_bounds<T: Real>(lo: T, hi: T, what: QpData) -> Result<(), QpError> {
     Ok(())
 }
 
-/// The inverse of an upper-triangular matrix with a non-zero diagonal, by
-/// column back-substitution (axpys on contiguous columns).
-fn upper_inverse<T: Real, const N: usize>(r: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
-    let mut inv = SMatrix::<T, N, N>::zeros();
+/// The lower Cholesky factor of `H` (see [`cholesky`]); for a diagonal `H`
+/// the square roots of its diagonal, with the same failure on a pivot that
+/// is not positive.
+fn factor<T: Real, const N: usize>(
+    h: &SMatrix<T, N, N>,
+    diagonal: bool,
+) -> Option<SMatrix<T, N, N>> {
+    if !diagonal {
+        return cholesky(h);
+    }
+    let d = h.diagonal();
+    d.iter()
+        .all(|&x| x > T::zero() && x.is_finite())
+        .then(|| SMatrix::from_diagonal(&d.map(|x| x.sqrt())))
+}
+
+/// The inverse of a lower-triangular `L` with a non-zero diagonal, written
+/// into `inv`, by column forward substitution: axpys on contiguous columns
+/// that skip zeros (a diagonal `L` costs `N` divisions).
+fn lower_inverse<T: Real, const N: usize>(l: &SMatrix<T, N, N>, inv: &mut SMatrix<T, N, N>) {
+    inv.fill(T::zero());
     for j in 0..N {
         let mut b = inv.column_mut(j);
         b[j] = T::one();
-        for k in (0..=j).rev() {
-            let xk = b[k] / r[(k, k)];
-            b[k] = xk;
-            if k > 0 && xk != T::zero() {
-                b.rows_range_mut(0..k)
-                    .axpy(-xk, &r.column(k).rows_range(0..k), T::one());
+        for k in j..N {
+            let yk = b[k] / l[(k, k)];
+            b[k] = yk;
+            if yk != T::zero() && k + 1 < N {
+                b.rows_range_mut(k + 1..)
+                    .axpy(-yk, &l.column(k).rows_range(k + 1..), T::one());
             }
         }
     }
-    inv
 }
 
 /// `A U` for an upper-triangular `U`: column `j` is `Σ_{k ≤ j} U_kj a_k`,
@@ -989,16 +1021,16 @@ fn a_times_upper<T: Real, const N: usize, const M: usize>(
 }
 
 /// `B v` as axpys of the columns of `B`, skipping the zero entries of `v`
-/// (sparse rows of `A`, a zero `f`). Used for the triangular `R⁻¹` and
-/// `R⁻ᵀ`: their zeros add exact zeros, and full fixed-length columns
-/// vectorise, which costs fewer instructions than the triangular part with
-/// run-time ranges.
-fn columns_times<T: Real, const N: usize>(
-    b: &SMatrix<T, N, N>,
-    v: &SVector<T, N>,
-) -> SVector<T, N> {
-    let mut out = SVector::<T, N>::zeros();
-    for k in 0..N {
+/// (sparse rows of `A`, a zero `f`). Used for `A x` and the triangular
+/// `R⁻¹` and `R⁻ᵀ`: their zeros add exact zeros, and full fixed-length
+/// columns vectorise, which costs fewer instructions than the triangular
+/// part with run-time ranges.
+fn columns_times<T: Real, const R: usize, const C: usize>(
+    b: &SMatrix<T, R, C>,
+    v: &SVector<T, C>,
+) -> SVector<T, R> {
+    let mut out = SVector::<T, R>::zeros();
+    for k in 0..C {
         if v[k] != T::zero() {
             out.axpy(v[k], &b.column(k), T::one());
         }
