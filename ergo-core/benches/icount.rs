@@ -88,11 +88,12 @@ fn run<T: Real, const N: usize, const P: usize>(
     }
 }
 
-const QP: [&str; 5] = [
+const QP: [&str; 6] = [
     "qp_cold_20x40",
     "qp_warm_20x40",
     "hand_load_4",
     "hand_load_8",
+    "hand_load_8_cold",
     "hand_load_8_update",
 ];
 
@@ -115,6 +116,10 @@ fn run_qp<T: Real>(kernel: &str) {
         }
         "hand_load_8" => {
             let _ = measure(hand_load_8::<T>);
+        }
+        "hand_load_8_cold" => {
+            let mut p = hand_load_8_workspace::<T>();
+            let _ = measure(|| hand_load_8_cold(&mut p));
         }
         "hand_load_8_update" => {
             let mut p = hand_load_8_workspace::<T>();

@@ -187,6 +187,12 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> HandLoad<T, K, N, 
         Ok(())
     }
 
+    /// Drops the solver's working set: the next [`HandLoad::solve`] starts
+    /// cold (from the balance equalities alone).
+    pub fn reset(&mut self) {
+        self.solver.reset();
+    }
+
     /// Solves for the forces of every contact.
     pub fn solve(&mut self) -> Result<[ContactForce<T>; K], HandLoadError> {
         match self.solver.solve() {

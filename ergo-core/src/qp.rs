@@ -256,12 +256,17 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     upper: SVector<T, N>,
     row_lower: SVector<T, M>,
     row_upper: SVector<T, M>,
-    /// `H (+ εI) = Rᵀ R`: `rinv = R⁻¹`.
-    rinv: SMatrix<T, N, N>,
+    /// `H (+ εI) = L Lᵀ`, `R = Lᵀ`: the lower Cholesky factor.
+    chol: SMatrix<T, N, N>,
     /// The rows of `M = [R⁻¹; A R⁻¹]` stored as columns, for contiguous
-    /// access: `R⁻ᵀ` and `(A R⁻¹)ᵀ`.
+    /// access: `R⁻ᵀ = L⁻¹` (formed only when some bound on `x` is finite,
+    /// see `bound_rows_ready`) and `(A R⁻¹)ᵀ`.
     bound_rows: SMatrix<T, N, N>,
     general_rows: SMatrix<T, N, M>,
+    /// Whether some bound on `x` is finite.
+    bounded: bool,
+    /// Whether `bound_rows` holds `L⁻¹` of the current factor.
+    bound_rows_ready: bool,
     /// Proximal weight ε, zero when `H` is positive definite.
     eps: T,
     /// Whether `H` is diagonal (then so are `R` and `R⁻¹`).
@@ -310,9 +315,11 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             upper: *upper,
             row_lower: *row_lower,
             row_upper: *row_upper,
-            rinv: SMatrix::zeros(),
+            chol: SMatrix::zeros(),
             bound_rows: SMatrix::zeros(),
             general_rows: SMatrix::zeros(),
+            bounded: false,
+            bound_rows_ready: false,
             eps: T::zero(),
             diagonal: false,
             v0: SVector::zeros(),
@@ -358,8 +365,20 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.upper = *upper;
         self.row_lower = *row_lower;
         self.row_upper = *row_upper;
+        self.bounded = (0..N).any(|i| lower[i].is_finite() || upper[i].is_finite());
+        self.refresh_bound_rows();
         self.info = Info::default();
         Ok(())
+    }
+
+    /// Forms `R⁻ᵀ = L⁻¹`, the bound rows of `M`, if a bound on `x` is finite
+    /// and they are not formed yet: a problem without bounds never needs
+    /// them.
+    fn refresh_bound_rows(&mut self) {
+        if self.bounded && !self.bound_rows_ready {
+            lower_inverse(&self.chol, self.diagonal, &mut self.bound_rows);
+            self.bound_rows_ready = true;
+        }
     }
 
     /// Replaces `H` and `A` and factorises again; the working set is kept
@@ -369,22 +388,13 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         h: &SMatrix<T, N, N>,
         a: &SMatrix<T, M, N>,
     ) -> Result<(), QpError> {
-        let mut scale = T::zero();
-        for i in 0..N {
-            for j in 0..N {
-                if !h[(i, j)].is_finite() {
-                    return Err(QpError::NotFinite(QpData::Hessian(i, j)));
-                }
-                scale = scale.max(h[(i, j)].abs());
-            }
+        if let Some((i, j)) = first_not_finite(h) {
+            return Err(QpError::NotFinite(QpData::Hessian(i, j)));
         }
-        for i in 0..M {
-            for j in 0..N {
-                if !a[(i, j)].is_finite() {
-                    return Err(QpError::NotFinite(QpData::Rows(i, j)));
-                }
-            }
+        if let Some((i, j)) = first_not_finite(a) {
+            return Err(QpError::NotFinite(QpData::Rows(i, j)));
         }
+        let scale = h.as_slice().iter().fold(T::zero(), |m, x| m.max(x.abs()));
         let sym_tol = T::default_epsilon() * real(64.0) * scale.max(T::one());
         for i in 0..N {
             for j in i + 1..N {
@@ -413,10 +423,11 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.a = *a;
         self.eps = eps;
         self.diagonal = diagonal;
-        lower_inverse(&chol, &mut self.bound_rows);
-        self.rinv.tr_copy_from(&self.bound_rows);
         self.general_rows
-            .tr_copy_from(&a_times_upper(a, &self.rinv));
+            .tr_copy_from(&a_times_inverse_transpose(a, &chol, diagonal));
+        self.chol = chol;
+        self.bound_rows_ready = false;
+        self.refresh_bound_rows();
         // The working set's factorisation depends on M: rebuild it.
         let kept = self.len;
         self.len = 0;
@@ -495,13 +506,40 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         }
     }
 
-    /// `B v` for `B = R⁻¹` or `R⁻ᵀ`: a scaling when `H` is diagonal.
-    fn triangular_times(&self, b: &SMatrix<T, N, N>, v: &SVector<T, N>) -> SVector<T, N> {
+    /// `v0 = R⁻ᵀ f`: `L v0 = f` by forward substitution (a scaling when `H`
+    /// is diagonal).
+    fn shift_of(&self, f: &SVector<T, N>) -> SVector<T, N> {
+        let l = &self.chol;
         if self.diagonal {
-            v.component_mul(&b.diagonal())
-        } else {
-            columns_times(b, v)
+            return f.component_div(&l.diagonal());
         }
+        let mut y = *f;
+        for k in 0..N {
+            let yk = y[k] / l[(k, k)];
+            y[k] = yk;
+            if yk != T::zero() {
+                let col = &l.as_slice()[k * N + k + 1..(k + 1) * N];
+                for (yi, &lik) in y.as_mut_slice()[k + 1..].iter_mut().zip(col) {
+                    *yi -= yk * lik;
+                }
+            }
+        }
+        y
+    }
+
+    /// `x = R⁻¹ u`: `Lᵀ x = u` by back substitution (dot products on the
+    /// contiguous columns of `L`; a scaling when `H` is diagonal).
+    fn primal(&self, u: &SVector<T, N>) -> SVector<T, N> {
+        let l = &self.chol;
+        if self.diagonal {
+            return u.component_div(&l.diagonal());
+        }
+        let mut x = *u;
+        for k in (0..N).rev() {
+            let col = &l.as_slice()[k * N + k + 1..(k + 1) * N];
+            x[k] = (x[k] - dot(col, &x.as_slice()[k + 1..])) / l[(k, k)];
+        }
+        x
     }
 
     /// `m_c · v0`: how far the change of variables moves constraint `c`.
@@ -710,7 +748,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// One strictly convex solve with linear term `f`.
     fn solve_inner(&mut self, f: &SVector<T, N>, iterations: &mut usize) -> Status {
         // v0 = R⁻ᵀ f; the shifts m_c · v0 are needed only for the working set.
-        let v0 = self.triangular_times(&self.bound_rows, f);
+        let v0 = self.shift_of(f);
         self.v0 = v0;
         for i in 0..self.len {
             let (c, s, _) = self.ws[i];
@@ -721,8 +759,14 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         }
         let tol_p = self.settings.primal_tolerance;
         let tol_d = self.settings.dual_tolerance;
+        // The last primal point in the LDP variables, `u = R x = v − v0`:
+        // `x` itself is formed only when bounds on it need checking.
+        let mut last = None;
         loop {
             if *iterations >= self.settings.max_iterations {
+                if let Some(u) = last {
+                    self.x = self.primal(&u);
+                }
                 return Status::MaxIterations;
             }
             *iterations += 1;
@@ -757,8 +801,15 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 let (c, s, _) = self.ws[i];
                 v.axpy(-(self.lambda[i] * s), &self.row(c), T::one());
             }
-            self.x = self.triangular_times(&self.rinv, &(v - v0));
-            let Some((c, s)) = self.most_violated(tol_p) else {
+            let u = v - v0;
+            last = Some(u);
+            if self.bounded {
+                self.x = self.primal(&u);
+            }
+            let Some((c, s)) = self.most_violated(&u, tol_p) else {
+                if !self.bounded {
+                    self.x = self.primal(&u);
+                }
                 return Status::Solved;
             };
             // A dependent constraint gives the dual null direction p (p_j = 1
@@ -872,10 +923,12 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     }
 
     /// The constraint outside `W` violated most (by more than `tol`) at the
-    /// current `x`, with the sign of its violated side (one `A x` product:
-    /// column axpys, which vectorise, unlike row dot products).
-    fn most_violated(&self, tol: T) -> Option<(Constraint, T)> {
-        let ax = columns_times(&self.a, &self.x);
+    /// primal point `u = R x` (and `x`, current when bounds are finite), with
+    /// the sign of its violated side. `A x = (A R⁻¹) u` comes from the stored
+    /// rows of `M` (dot products on contiguous columns), so `x` itself is
+    /// not needed for the rows.
+    fn most_violated(&self, u: &SVector<T, N>, tol: T) -> Option<(Constraint, T)> {
+        let ax = transpose_times(&self.general_rows, u);
         let mut worst: Option<(Constraint, T, T)> = None;
         let mut consider = |c: Constraint, value: T, lo: T, hi: T| {
             let (excess, sign) = if value - hi > lo - value {
@@ -887,7 +940,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 worst = Some((c, sign, excess));
             }
         };
-        for i in 0..N {
+        for i in (0..N).filter(|_| self.bounded) {
             if !self.in_bound[i] {
                 consider(
                     Constraint::Bound(i),
@@ -985,8 +1038,18 @@ fn factor<T: Real, const N: usize>(
 /// The inverse of a lower-triangular `L` with a non-zero diagonal, written
 /// into `inv`, by column forward substitution: axpys on contiguous columns
 /// that skip zeros (a diagonal `L` costs `N` divisions).
-fn lower_inverse<T: Real, const N: usize>(l: &SMatrix<T, N, N>, inv: &mut SMatrix<T, N, N>) {
-    inv.fill(T::zero());
+fn lower_inverse<T: Real, const N: usize>(
+    l: &SMatrix<T, N, N>,
+    diagonal: bool,
+    inv: &mut SMatrix<T, N, N>,
+) {
+    inv.as_mut_slice().fill(T::zero());
+    if diagonal {
+        for i in 0..N {
+            inv[(i, i)] = T::one() / l[(i, i)];
+        }
+        return;
+    }
     for j in 0..N {
         let mut b = inv.column_mut(j);
         b[j] = T::one();
@@ -1001,23 +1064,76 @@ fn lower_inverse<T: Real, const N: usize>(l: &SMatrix<T, N, N>, inv: &mut SMatri
     }
 }
 
-/// `A U` for an upper-triangular `U`: column `j` is `Σ_{k ≤ j} U_kj a_k`,
-/// axpys of the contiguous columns `a_k` of `A` that skip the zeros of `U`
-/// (half the products of a dense multiply; a diagonal `U` costs `N` axpys).
-fn a_times_upper<T: Real, const N: usize, const M: usize>(
-    a: &SMatrix<T, M, N>,
-    u: &SMatrix<T, N, N>,
-) -> SMatrix<T, M, N> {
-    let mut out = SMatrix::<T, M, N>::zeros();
-    for j in 0..N {
-        let mut col = out.column_mut(j);
-        for k in 0..=j {
-            if u[(k, j)] != T::zero() {
-                col.axpy(u[(k, j)], &a.column(k), T::one());
-            }
+/// The first non-finite entry of `m` (column by column), if any. The common
+/// all-finite case is one vectorised pass: `x · 0` is zero for every finite
+/// `x` and NaN otherwise.
+fn first_not_finite<T: Real, const R: usize, const C: usize>(
+    m: &SMatrix<T, R, C>,
+) -> Option<(usize, usize)> {
+    let entries = m.as_slice();
+    let (head, tail) = entries.split_at(entries.len() - entries.len() % 4);
+    let mut acc = [T::zero(); 4];
+    for c in head.chunks_exact(4) {
+        for k in 0..4 {
+            acc[k] += c[k] * T::zero();
         }
     }
-    out
+    let rest = tail.iter().fold(T::zero(), |s, &x| s + x * T::zero());
+    if (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest == T::zero() {
+        return None;
+    }
+    let k = entries.iter().position(|x| !x.is_finite())?;
+    Some((k % R, k / R))
+}
+
+/// `A R⁻¹ = A L⁻ᵀ` without forming the inverse: `X Lᵀ = A` solved column
+/// by column, `x_j = (a_j − Σ_{k<j} L_jk x_k) / L_jj`, in place on a copy of
+/// `A` with axpys of contiguous fixed-length columns that skip the zeros of
+/// `L` (a diagonal `L` costs one scaling per column).
+fn a_times_inverse_transpose<T: Real, const N: usize, const M: usize>(
+    a: &SMatrix<T, M, N>,
+    l: &SMatrix<T, N, N>,
+    diagonal: bool,
+) -> SMatrix<T, M, N> {
+    let mut x = *a;
+    for j in 0..N {
+        for k in (0..j).filter(|_| !diagonal) {
+            let ljk = l[(j, k)];
+            if ljk != T::zero() {
+                let (xk, mut xj) = x.columns_range_pair_mut(k, j);
+                xj.axpy(-ljk, &xk, T::one());
+            }
+        }
+        x.column_mut(j).unscale_mut(l[(j, j)]);
+    }
+    x
+}
+
+/// `Bᵀ u`: one [`dot`] per contiguous column of `B`.
+fn transpose_times<T: Real, const R: usize, const C: usize>(
+    b: &SMatrix<T, R, C>,
+    u: &SVector<T, R>,
+) -> SVector<T, C> {
+    SVector::from_fn(|j, _| dot(&b.as_slice()[j * R..(j + 1) * R], u.as_slice()))
+}
+
+/// `a · b` over the shorter of the two slices, summed in four interleaved
+/// partial sums so that it vectorises (a plain running sum cannot be
+/// reordered by the compiler).
+fn dot<T: Real>(a: &[T], b: &[T]) -> T {
+    let n = a.len().min(b.len());
+    let split = n - n % 4;
+    let mut acc = [T::zero(); 4];
+    for (x, y) in a[..split].chunks_exact(4).zip(b[..split].chunks_exact(4)) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let rest = a[split..n]
+        .iter()
+        .zip(&b[split..n])
+        .fold(T::zero(), |s, (&x, &y)| s + x * y);
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
 }
 
 /// `B v` as axpys of the columns of `B`, skipping the zero entries of `v`

@@ -126,6 +126,13 @@ pub fn hand_load_8_workspace<T: Real>() -> HandLoad8<T> {
     p
 }
 
+/// Rebuilds the 8-contact problem in place for the 10 kg box and solves it
+/// cold: the working set dropped first, as if the contacts were new.
+pub fn hand_load_8_cold<T: Real>(p: &mut HandLoad8<T>) -> T {
+    p.reset();
+    hand_load_8_update(p)
+}
+
 /// Rebuilds the 8-contact problem in place for the 10 kg box and solves it,
 /// warm from the previous contact state.
 pub fn hand_load_8_update<T: Real>(p: &mut HandLoad8<T>) -> T {
