@@ -544,18 +544,16 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
 
     /// `m_c · v0`: how far the change of variables moves constraint `c`.
     fn shift(&self, c: Constraint) -> T {
-        self.row(c).dot(&self.v0)
+        dot(self.row(c), self.v0.as_slice())
     }
 
-    /// A row of `M = [R⁻¹; A R⁻¹]`, as a column view.
-    fn row(
-        &self,
-        c: Constraint,
-    ) -> nalgebra::VectorView<'_, T, nalgebra::Const<N>, nalgebra::U1, nalgebra::Const<N>> {
-        match c {
-            Constraint::Bound(i) => self.bound_rows.column(i),
-            Constraint::Row(i) => self.general_rows.column(i),
-        }
+    /// A row of `M = [R⁻¹; A R⁻¹]`: a contiguous column of the stored rows.
+    fn row(&self, c: Constraint) -> &[T] {
+        let (rows, i) = match c {
+            Constraint::Bound(i) => (self.bound_rows.as_slice(), i),
+            Constraint::Row(i) => (self.general_rows.as_slice(), i),
+        };
+        &rows[i * N..(i + 1) * N]
     }
 
     /// The signed shifted bound `b` of working-set entry `i`: `s m·v ≤ b`.
@@ -593,13 +591,13 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         let mut y = SVector::<T, N>::zeros();
         for i in 0..n {
             let (ci, si, _) = self.ws[i];
-            let mut v = self.row(ci).dot(&mj) * (si * s);
+            let mut v = dot(self.row(ci), mj) * (si * s);
             for k in 0..i {
                 v -= self.l[(i, k)] * y[k];
             }
             y[i] = v;
         }
-        let norm = mj.norm_squared();
+        let norm = dot(mj, mj);
         let mut d = norm;
         for i in 0..n {
             d -= y[i] * y[i] / self.dg[i];
@@ -799,7 +797,10 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             let mut v = SVector::<T, N>::zeros();
             for i in 0..n {
                 let (c, s, _) = self.ws[i];
-                v.axpy(-(self.lambda[i] * s), &self.row(c), T::one());
+                let coefficient = self.lambda[i] * s;
+                for (vk, &mk) in v.as_mut_slice().iter_mut().zip(self.row(c)) {
+                    *vk -= coefficient * mk;
+                }
             }
             let u = v - v0;
             last = Some(u);
@@ -895,7 +896,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         let mut g = SVector::<T, N>::zeros();
         for i in 0..n {
             let (ci, si, _) = self.ws[i];
-            g[i] = self.row(ci).dot(&mc) * si;
+            g[i] = dot(self.row(ci), mc) * si;
         }
         let alpha = self.ldl_solve(&g);
         let mut b = T::zero();
@@ -928,7 +929,6 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// rows of `M` (dot products on contiguous columns), so `x` itself is
     /// not needed for the rows.
     fn most_violated(&self, u: &SVector<T, N>, tol: T) -> Option<(Constraint, T)> {
-        let ax = transpose_times(&self.general_rows, u);
         let mut worst: Option<(Constraint, T, T)> = None;
         let mut consider = |c: Constraint, value: T, lo: T, hi: T| {
             let (excess, sign) = if value - hi > lo - value {
@@ -954,7 +954,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             if !self.in_row[i] {
                 consider(
                     Constraint::Row(i),
-                    ax[i],
+                    dot(self.row(Constraint::Row(i)), u.as_slice()),
                     self.row_lower[i],
                     self.row_upper[i],
                 );
@@ -1043,7 +1043,7 @@ fn lower_inverse<T: Real, const N: usize>(
     diagonal: bool,
     inv: &mut SMatrix<T, N, N>,
 ) {
-    inv.as_mut_slice().fill(T::zero());
+    *inv = SMatrix::zeros();
     if diagonal {
         for i in 0..N {
             inv[(i, i)] = T::one() / l[(i, i)];
@@ -1107,14 +1107,6 @@ fn a_times_inverse_transpose<T: Real, const N: usize, const M: usize>(
         x.column_mut(j).unscale_mut(l[(j, j)]);
     }
     x
-}
-
-/// `Bᵀ u`: one [`dot`] per contiguous column of `B`.
-fn transpose_times<T: Real, const R: usize, const C: usize>(
-    b: &SMatrix<T, R, C>,
-    u: &SVector<T, R>,
-) -> SVector<T, C> {
-    SVector::from_fn(|j, _| dot(&b.as_slice()[j * R..(j + 1) * R], u.as_slice()))
 }
 
 /// `a · b` over the shorter of the two slices, summed in four interleaved
