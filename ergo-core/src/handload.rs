@@ -171,8 +171,9 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> HandLoad<T, K, N, 
         contacts: &[Contact<T>; K],
     ) -> Result<(), HandLoadError> {
         let p = Problem::build(pose, com, mass, g, contacts)?;
+        // The objective (1) never changes: only the rows move.
         self.solver
-            .update_matrices(&hessian(), &p.a)
+            .update_rows(&p.a)
             .and_then(|()| {
                 self.solver.update_linear(
                     &SVector::zeros(),

@@ -420,15 +420,31 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             }
         };
         self.h = sym;
-        self.a = *a;
         self.eps = eps;
         self.diagonal = diagonal;
-        self.general_rows
-            .tr_copy_from(&a_times_inverse_transpose(a, &chol, diagonal));
         self.chol = chol;
         self.bound_rows_ready = false;
         self.refresh_bound_rows();
-        // The working set's factorisation depends on M: rebuild it.
+        self.set_rows(a);
+        Ok(())
+    }
+
+    /// Replaces `A` only, keeping `H` and its factorisation (cheaper than
+    /// [`QpSolver::update_matrices`] when only the constraints moved); the
+    /// working set is kept.
+    pub fn update_rows(&mut self, a: &SMatrix<T, M, N>) -> Result<(), QpError> {
+        if let Some((i, j)) = first_not_finite(a) {
+            return Err(QpError::NotFinite(QpData::Rows(i, j)));
+        }
+        self.set_rows(a);
+        Ok(())
+    }
+
+    /// Stores `A` and its rows of `M`, `(A R⁻¹)ᵀ`, and refactorises the
+    /// working set, whose factorisation depends on them.
+    fn set_rows(&mut self, a: &SMatrix<T, M, N>) {
+        self.a = *a;
+        general_rows(a, &self.chol, self.diagonal, &mut self.general_rows);
         let kept = self.len;
         self.len = 0;
         self.in_bound = [false; N];
@@ -438,7 +454,6 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             let _ = self.push(c, s, eq);
         }
         self.info = Info::default();
-        Ok(())
     }
 
     /// The settings.
@@ -513,16 +528,15 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         if self.diagonal {
             return f.component_div(&l.diagonal());
         }
+        // Full fixed-length columns (their zeros above the diagonal change
+        // nothing), with the diagonal entry restored after each axpy.
         let mut y = *f;
         for k in 0..N {
             let yk = y[k] / l[(k, k)];
-            y[k] = yk;
             if yk != T::zero() {
-                let col = &l.as_slice()[k * N + k + 1..(k + 1) * N];
-                for (yi, &lik) in y.as_mut_slice()[k + 1..].iter_mut().zip(col) {
-                    *yi -= yk * lik;
-                }
+                y.axpy(-yk, &l.column(k), T::one());
             }
+            y[k] = yk;
         }
         y
     }
@@ -534,10 +548,13 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         if self.diagonal {
             return u.component_div(&l.diagonal());
         }
+        // Full fixed-length dot products: the zeros of column k above the
+        // diagonal meet the entries not solved yet, and entry k is zeroed.
         let mut x = *u;
         for k in (0..N).rev() {
-            let col = &l.as_slice()[k * N + k + 1..(k + 1) * N];
-            x[k] = (x[k] - dot(col, &x.as_slice()[k + 1..])) / l[(k, k)];
+            let uk = x[k];
+            x[k] = T::zero();
+            x[k] = (uk - dot(&l.as_slice()[k * N..(k + 1) * N], x.as_slice())) / l[(k, k)];
         }
         x
     }
@@ -1086,18 +1103,29 @@ fn first_not_finite<T: Real, const R: usize, const C: usize>(
     Some((k % R, k / R))
 }
 
-/// `A R⁻¹ = A L⁻ᵀ` without forming the inverse: `X Lᵀ = A` solved column
-/// by column, `x_j = (a_j − Σ_{k<j} L_jk x_k) / L_jj`, in place on a copy of
-/// `A` with axpys of contiguous fixed-length columns that skip the zeros of
-/// `L` (a diagonal `L` costs one scaling per column).
-fn a_times_inverse_transpose<T: Real, const N: usize, const M: usize>(
+/// `(A R⁻¹)ᵀ = (A L⁻ᵀ)ᵀ`, written into `out`, without forming the inverse.
+/// For a diagonal `L` it is `Aᵀ` with row `k` scaled by `1 / L_kk`.
+/// Otherwise `X Lᵀ = A` is solved column by column,
+/// `x_j = (a_j − Σ_{k<j} L_jk x_k) / L_jj`, in place on a copy of `A` with
+/// axpys of contiguous fixed-length columns that skip the zeros of `L`, and
+/// transposed into `out`.
+fn general_rows<T: Real, const N: usize, const M: usize>(
     a: &SMatrix<T, M, N>,
     l: &SMatrix<T, N, N>,
     diagonal: bool,
-) -> SMatrix<T, M, N> {
+    out: &mut SMatrix<T, N, M>,
+) {
+    if diagonal {
+        out.tr_copy_from(a);
+        let scale = l.diagonal().map(|d| T::one() / d);
+        for mut col in out.column_iter_mut() {
+            col.component_mul_assign(&scale);
+        }
+        return;
+    }
     let mut x = *a;
     for j in 0..N {
-        for k in (0..j).filter(|_| !diagonal) {
+        for k in 0..j {
             let ljk = l[(j, k)];
             if ljk != T::zero() {
                 let (xk, mut xj) = x.columns_range_pair_mut(k, j);
@@ -1106,7 +1134,7 @@ fn a_times_inverse_transpose<T: Real, const N: usize, const M: usize>(
         }
         x.column_mut(j).unscale_mut(l[(j, j)]);
     }
-    x
+    out.tr_copy_from(&x);
 }
 
 /// `a · b` over the shorter of the two slices, summed in four interleaved

@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, ZeroConeT};
-use ergo_core::handload::{Contact, HandLoad4, HandLoad8};
+use ergo_core::handload::{Contact, HandLoad, HandLoad4, HandLoad8};
 use ergo_core::qp::{QpSolver, Settings, Status};
 use ergo_tests::random_qp::{Rng, generate};
 use nalgebra::{Isometry3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
@@ -405,8 +405,12 @@ fn hand_load(repeats: usize) -> (Vec<Row>, Vec<Dense>) {
         }
         let d = d.expect("problem");
         rows.push(r);
-        if k == 8 {
-            rows.push(hand_load_8_update(case, &pose, &contacts, &reference, repeats));
+        for warm in [false, true] {
+            rows.push(if k == 4 {
+                hand_load_in_place::<4, 12, 22>(case, &pose, &four, &reference, repeats, warm)
+            } else {
+                hand_load_in_place::<8, 24, 38>(case, &pose, &contacts, &reference, repeats, warm)
+            });
         }
         let others = others_cold(case, std::iter::repeat_n((d.clone(), reference), repeats));
         rows.extend(others);
@@ -415,30 +419,37 @@ fn hand_load(repeats: usize) -> (Vec<Row>, Vec<Dense>) {
     (rows, dense_problems)
 }
 
-/// The 8-contact problem rebuilt in place (`HandLoad::update`) in one
-/// workspace, the box's mass alternating 10 kg / 12 kg so that every solve
-/// has new data; warm from the previous contact state. The error is taken
-/// on the 10 kg solves against the cold solution.
-fn hand_load_8_update(
+/// The hand-load problem rebuilt in place (`HandLoad::update`) in one
+/// preallocated workspace. Cold: the working set dropped before every
+/// solve (`reset`), the 10 kg box each time. Warm: the box's mass
+/// alternating 10 kg / 12 kg so that every solve has new data, warm from
+/// the previous contact state. The error is taken on the 10 kg solves
+/// against the solution of the problem built each time.
+fn hand_load_in_place<const K: usize, const N: usize, const M: usize>(
     case: &str,
     pose: &Isometry3<f64>,
-    contacts: &[Contact<f64>; 8],
+    contacts: &[Contact<f64>; K],
     reference: &[f64],
     repeats: usize,
+    warm: bool,
 ) -> Row {
-    let mut r = Row { case: case.into(), solver: "ergo f64 (update in place, warm; 10/12 kg)", times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 };
-    let mut p = HandLoad8::new(pose, &Vector3::zeros(), 12.0, 9.81, contacts).expect("problem");
+    let solver = if warm { "ergo f64 (update in place, warm; 10/12 kg)" } else { "ergo f64 (cold in place: reset, update, solve)" };
+    let mut r = Row { case: case.into(), solver, times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 };
+    let mut p = Box::new(HandLoad::<f64, K, N, M>::new(pose, &Vector3::zeros(), 12.0, 9.81, contacts).expect("problem"));
     let _ = p.solve();
     for i in 0..repeats {
-        let mass = if i % 2 == 0 { 10.0 } else { 12.0 };
+        let mass = if warm && i % 2 == 1 { 12.0 } else { 10.0 };
         let t = Instant::now();
+        if !warm {
+            p.reset();
+        }
         let ok = p.update(pose, &Vector3::zeros(), mass, 9.81, contacts).is_ok() && p.solve().is_ok();
         r.times.push(t.elapsed().as_secs_f64() * 1e6);
         r.iterations.push(p.solver().info().iterations);
         if !ok {
             r.failures += 1;
         }
-        if i % 2 == 0 {
+        if mass == 10.0 {
             let x = p.solver().solution();
             let scale = 1.0 + reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let err = x.iter().zip(reference).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
