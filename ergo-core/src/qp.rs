@@ -276,6 +276,9 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     /// The signed shifted bound `b_i` of each working-set entry (see
     /// `signed_bound`), cached when the entry joins or `v0` changes.
     ws_bound: SVector<T, N>,
+    /// `L⁻¹ b` for `b_i = −ws_bound[i]`: the forward half of the dual
+    /// solve, extended by each push instead of recomputed each iteration.
+    fwd: SVector<T, N>,
     /// Whether each constraint is in the working set.
     in_bound: [bool; N],
     in_row: [bool; M],
@@ -324,6 +327,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             diagonal: false,
             v0: SVector::zeros(),
             ws_bound: SVector::zeros(),
+            fwd: SVector::zeros(),
             in_bound: [false; N],
             in_row: [false; M],
             ws: [(Constraint::Bound(0), T::one(), false); N],
@@ -629,6 +633,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.dg[n] = d;
         self.ws[n] = (c, s, eq);
         self.ws_bound[n] = self.bound_of(c, s);
+        self.fwd[n] = self.forward_entry(n);
         self.lambda[n] = T::zero();
         self.len = n + 1;
         self.mark(c, true);
@@ -664,32 +669,37 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// `p = −L⁻ᵀ D⁻¹ y` for `y = L⁻¹ m_c` of a dependent constraint: minus
     /// the coefficients of `m_c` in the working set's rows.
     fn null_direction(&self, y: SVector<T, N>) -> SVector<T, N> {
-        let n = self.len;
-        let mut z = y;
-        for i in 0..n {
-            z[i] /= self.dg[i];
+        -self.back_solve(&y)
+    }
+
+    /// Entry `i` of `L⁻¹ b`, `b_i = −ws_bound[i]`, from the entries before it.
+    fn forward_entry(&self, i: usize) -> T {
+        let mut v = -self.ws_bound[i];
+        for k in 0..i {
+            v -= self.l[(i, k)] * self.fwd[k];
         }
-        for i in (0..n).rev() {
-            for k in i + 1..n {
-                let t = self.l[(k, i)] * z[k];
-                z[i] -= t;
-            }
-        }
-        -z
+        v
     }
 
     /// Solves `L D Lᵀ x = b` over the working set.
     fn ldl_solve(&self, b: &SVector<T, N>) -> SVector<T, N> {
         let n = self.len;
-        let mut x = *b;
+        let mut y = *b;
         for i in 0..n {
             for k in 0..i {
-                let t = self.l[(i, k)] * x[k];
-                x[i] -= t;
+                let t = self.l[(i, k)] * y[k];
+                y[i] -= t;
             }
         }
+        self.back_solve(&y)
+    }
+
+    /// Solves `D Lᵀ x = y` over the working set (zero beyond it).
+    fn back_solve(&self, y: &SVector<T, N>) -> SVector<T, N> {
+        let n = self.len;
+        let mut x = SVector::<T, N>::zeros();
         for i in 0..n {
-            x[i] /= self.dg[i];
+            x[i] = y[i] / self.dg[i];
         }
         for i in (0..n).rev() {
             for k in i + 1..n {
@@ -769,6 +779,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             let (c, s, _) = self.ws[i];
             self.ws_bound[i] = self.bound_of(c, s);
         }
+        for i in 0..self.len {
+            self.fwd[i] = self.forward_entry(i);
+        }
         if !self.prepare_working_set() {
             return Status::Infeasible;
         }
@@ -786,11 +799,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             }
             *iterations += 1;
             let n = self.len;
-            let mut b = SVector::<T, N>::zeros();
-            for i in 0..n {
-                b[i] = -self.signed_bound(i);
-            }
-            let star = self.ldl_solve(&b);
+            let star = self.back_solve(&self.fwd);
             if !star.iter().all(|x| x.is_finite()) {
                 return Status::NumericalError;
             }
