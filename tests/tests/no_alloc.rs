@@ -142,6 +142,8 @@ fn observation_kernels_do_not_allocate() {
         qp.update_linear(&Vector3::new(0.8, -1.2, 0.4), &lo, &hi, &bl, &bu)
             .expect("update");
         assert_eq!(qp.solve(), QpStatus::Solved);
+        qp.update_rows(&(a * 0.9)).expect("rows");
+        assert_eq!(qp.solve(), QpStatus::Solved);
         let side = |y: f64, robot: bool| {
             let n = Vector3::new(0.0, -y.signum(), 0.0);
             let p = Vector3::new(0.0, y, 0.0);
@@ -164,6 +166,8 @@ fn observation_kernels_do_not_allocate() {
         let pose = nalgebra::Isometry3::identity();
         load.update(&pose, &Vector3::zeros(), 6.0, 9.81, &contacts)
             .expect("hand load");
+        let _ = load.solve().expect("balanced");
+        load.reset();
         let _ = load.solve().expect("balanced");
         // And the f32 path.
         let kin = Kinematics::compute(&sag, &Posture::zero()).expect("kin");

@@ -153,6 +153,14 @@ fn check_case<const K: usize, const N: usize, const M: usize>(case: &HandLoadCas
         .flat_map(|f| [f.normal, f.tangential[0], f.tangential[1]])
         .collect();
     check_hand_load(x, case);
+    // And cold in the same workspace.
+    q.reset();
+    let forces = q.solve().expect("balanced");
+    let x = forces
+        .iter()
+        .flat_map(|f| [f.normal, f.tangential[0], f.tangential[1]])
+        .collect();
+    check_hand_load(x, case);
 }
 
 #[test]
@@ -257,6 +265,28 @@ proptest! {
             prop_assert_eq!(cold.solve(), Status::Solved);
             prop_assert!((warm.solution() - cold.solution()).amax() <= 1e-9 * (1.0 + cold.solution().amax()));
             ergo_tests::qp::assert_kkt(&warm, &p.h, &f, &-inf, &inf, &p.a, &bl, &p.bu, 1e-9);
+        }
+    }
+
+    #[test]
+    fn moved_rows_give_the_cold_solution(seed in 1u64..1_000_000, tilt in -0.2..0.2f64, bounded: bool) {
+        // update_rows keeps H's factor (and the bound rows) and warm-starts;
+        // the answer must be that of a new solver on the moved rows.
+        let mut rng = Rng(seed);
+        let p = generate::<20, 40>(&mut rng, 1e4, 10);
+        let limit = if bounded { 10.0 } else { f64::INFINITY };
+        let (lo, hi) = (SVector::<f64, 20>::repeat(-limit), SVector::<f64, 20>::repeat(limit));
+        let bl = SVector::<f64, 40>::repeat(f64::NEG_INFINITY);
+        let mut warm = QpSolver::new(&p.h, &p.f, &lo, &hi, &p.a, &bl, &p.bu, Settings::default()).expect("problem");
+        prop_assert_eq!(warm.solve(), Status::Solved);
+        let a = p.a.map_with_location(|i, j, x| x + tilt * ((i * 7 + j) as f64).sin());
+        warm.update_rows(&a).expect("rows");
+        let mut cold = QpSolver::new(&p.h, &p.f, &lo, &hi, &a, &bl, &p.bu, Settings::default()).expect("problem");
+        let status = cold.solve();
+        prop_assert_eq!(warm.solve(), status);
+        if status == Status::Solved {
+            prop_assert!((warm.solution() - cold.solution()).amax() <= 1e-9 * (1.0 + cold.solution().amax()));
+            ergo_tests::qp::assert_kkt(&warm, &p.h, &p.f, &lo, &hi, &a, &bl, &p.bu, 1e-9);
         }
     }
 }
