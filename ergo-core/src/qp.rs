@@ -37,10 +37,24 @@
 //!    convex QP; the fixed point is a solution of the original problem, so ε
 //!    affects the iteration count, not the accuracy (the stopping test does).
 //!
-//! A solve warm-starts from the previous working set. Every loop has a cap;
-//! the solver never panics on bad data: construction and updates validate
-//! the data ([`QpError`]), and [`QpSolver::solve`] always ends in a
-//! [`Status`] with an [`Info`].
+//! # Setup
+//!
+//! `R⁻¹` is never formed: the rows `A R⁻¹` come from the triangular solve
+//! `X Lᵀ = A` (`L = Rᵀ`), `R⁻ᵀ f` and `x = R⁻¹ (v − v0)` from
+//! substitutions with `L`, and the constraint values of each iterate from
+//! the rows of `M` (`A x = (A R⁻¹)(R x)`), so that `x` is formed once per
+//! solve unless bounds on it need checking. The bound rows `R⁻¹` (as
+//! `L⁻¹`) are formed only when a bound on `x` is finite. A diagonal `H` is
+//! detected once: `L` is its square roots and `A R⁻¹` a scaling of `A`'s
+//! columns.
+//!
+//! Updates: [`QpSolver::update_linear`] (new `f` and bounds, factors kept),
+//! [`QpSolver::update_rows`] (new `A`, `H`'s factor kept) and
+//! [`QpSolver::update_matrices`] (new `H` and `A`). Each keeps the working
+//! set, and a solve warm-starts from it; [`QpSolver::reset`] drops it for a
+//! cold solve. Every loop has a cap; the solver never panics on bad data:
+//! construction and updates validate the data ([`QpError`]), and
+//! [`QpSolver::solve`] always ends in a [`Status`] with an [`Info`].
 //!
 //! ```
 //! use ergo_core::qp::{QpSolver, Settings, Status};
@@ -1165,11 +1179,9 @@ fn dot<T: Real>(a: &[T], b: &[T]) -> T {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
 }
 
-/// `B v` as axpys of the columns of `B`, skipping the zero entries of `v`
-/// (sparse rows of `A`, a zero `f`). Used for `A x` and the triangular
-/// `R⁻¹` and `R⁻ᵀ`: their zeros add exact zeros, and full fixed-length
-/// columns vectorise, which costs fewer instructions than the triangular
-/// part with run-time ranges.
+/// `B v` as axpys of the contiguous fixed-length columns of `B` (which
+/// vectorise), skipping the zero entries of `v`: `A x` and `H x` of the
+/// solution.
 fn columns_times<T: Real, const R: usize, const C: usize>(
     b: &SMatrix<T, R, C>,
     v: &SVector<T, C>,
