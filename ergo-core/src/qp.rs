@@ -572,23 +572,22 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         for k in (0..N).rev() {
             let uk = x[k];
             x[k] = T::zero();
-            x[k] = (uk - dot(&l.as_slice()[k * N..(k + 1) * N], x.as_slice())) / l[(k, k)];
+            x[k] = (uk - dot(&l.data.0[k], &x.data.0[0])) / l[(k, k)];
         }
         x
     }
 
     /// `m_c · v0`: how far the change of variables moves constraint `c`.
     fn shift(&self, c: Constraint) -> T {
-        dot(self.row(c), self.v0.as_slice())
+        dot(self.row(c), &self.v0.data.0[0])
     }
 
     /// A row of `M = [R⁻¹; A R⁻¹]`: a contiguous column of the stored rows.
-    fn row(&self, c: Constraint) -> &[T] {
-        let (rows, i) = match c {
-            Constraint::Bound(i) => (self.bound_rows.as_slice(), i),
-            Constraint::Row(i) => (self.general_rows.as_slice(), i),
-        };
-        &rows[i * N..(i + 1) * N]
+    fn row(&self, c: Constraint) -> &[T; N] {
+        match c {
+            Constraint::Bound(i) => &self.bound_rows.data.0[i],
+            Constraint::Row(i) => &self.general_rows.data.0[i],
+        }
     }
 
     /// The signed shifted bound `b` of working-set entry `i`: `s m·v ≤ b`.
@@ -994,7 +993,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             if !self.in_row[i] {
                 consider(
                     Constraint::Row(i),
-                    dot(self.row(Constraint::Row(i)), u.as_slice()),
+                    dot(self.row(Constraint::Row(i)), &u.data.0[0]),
                     self.row_lower[i],
                     self.row_upper[i],
                 );
@@ -1160,21 +1159,20 @@ fn general_rows<T: Real, const N: usize, const M: usize>(
     out.tr_copy_from(&x);
 }
 
-/// `a · b` over the shorter of the two slices, summed in four interleaved
-/// partial sums so that it vectorises (a plain running sum cannot be
-/// reordered by the compiler).
-fn dot<T: Real>(a: &[T], b: &[T]) -> T {
-    let n = a.len().min(b.len());
-    let split = n - n % 4;
+/// `a · b` for fixed-length arrays, summed in four interleaved partial sums
+/// so that it vectorises (a plain running sum cannot be reordered by the
+/// compiler) and unrolls.
+fn dot<T: Real, const K: usize>(a: &[T; K], b: &[T; K]) -> T {
+    let split = K - K % 4;
     let mut acc = [T::zero(); 4];
     for (x, y) in a[..split].chunks_exact(4).zip(b[..split].chunks_exact(4)) {
         for k in 0..4 {
             acc[k] += x[k] * y[k];
         }
     }
-    let rest = a[split..n]
+    let rest = a[split..]
         .iter()
-        .zip(&b[split..n])
+        .zip(&b[split..])
         .fold(T::zero(), |s, (&x, &y)| s + x * y);
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
 }
