@@ -631,16 +631,20 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             }
             y[i] = v;
         }
+        if n >= N {
+            return Err(y);
+        }
+        // The new row of L, `y_i / d_i`, stored ahead: row n is outside the
+        // factorisation until `len` grows, so a refusal leaves it unused.
         let norm = dot(mj, mj);
         let mut d = norm;
         for i in 0..n {
-            d -= y[i] * y[i] / self.dg[i];
+            let lni = y[i] / self.dg[i];
+            d -= y[i] * lni;
+            self.l[(n, i)] = lni;
         }
-        if n >= N || !(d > self.settings.pivot_tolerance * norm) {
+        if !(d > self.settings.pivot_tolerance * norm) {
             return Err(y);
-        }
-        for i in 0..n {
-            self.l[(n, i)] = y[i] / self.dg[i];
         }
         self.l[(n, n)] = T::one();
         self.dg[n] = d;
