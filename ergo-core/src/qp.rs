@@ -37,10 +37,24 @@
 //!    convex QP; the fixed point is a solution of the original problem, so ε
 //!    affects the iteration count, not the accuracy (the stopping test does).
 //!
-//! A solve warm-starts from the previous working set. Every loop has a cap;
-//! the solver never panics on bad data: construction and updates validate
-//! the data ([`QpError`]), and [`QpSolver::solve`] always ends in a
-//! [`Status`] with an [`Info`].
+//! # Setup
+//!
+//! `R⁻¹` is never formed: the rows `A R⁻¹` come from the triangular solve
+//! `X Lᵀ = A` (`L = Rᵀ`), `R⁻ᵀ f` and `x = R⁻¹ (v − v0)` from
+//! substitutions with `L`, and the constraint values of each iterate from
+//! the rows of `M` (`A x = (A R⁻¹)(R x)`), so that `x` is formed once per
+//! solve unless bounds on it need checking. The bound rows `R⁻¹` (as
+//! `L⁻¹`) are formed only when a bound on `x` is finite. A diagonal `H` is
+//! detected once: `L` is its square roots and `A R⁻¹` a scaling of `A`'s
+//! columns.
+//!
+//! Updates: [`QpSolver::update_linear`] (new `f` and bounds, factors kept),
+//! [`QpSolver::update_rows`] (new `A`, `H`'s factor kept) and
+//! [`QpSolver::update_matrices`] (new `H` and `A`). Each keeps the working
+//! set, and a solve warm-starts from it; [`QpSolver::reset`] drops it for a
+//! cold solve. Every loop has a cap; the solver never panics on bad data:
+//! construction and updates validate the data ([`QpError`]), and
+//! [`QpSolver::solve`] always ends in a [`Status`] with an [`Info`].
 //!
 //! ```
 //! use ergo_core::qp::{QpSolver, Settings, Status};
@@ -256,19 +270,29 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     upper: SVector<T, N>,
     row_lower: SVector<T, M>,
     row_upper: SVector<T, M>,
-    /// `H (+ εI) = Rᵀ R`: `rinv = R⁻¹`.
-    rinv: SMatrix<T, N, N>,
+    /// `H (+ εI) = L Lᵀ`, `R = Lᵀ`: the lower Cholesky factor.
+    chol: SMatrix<T, N, N>,
     /// The rows of `M = [R⁻¹; A R⁻¹]` stored as columns, for contiguous
-    /// access: `R⁻ᵀ` and `(A R⁻¹)ᵀ`.
+    /// access: `R⁻ᵀ = L⁻¹` (formed only when some bound on `x` is finite,
+    /// see `bound_rows_ready`) and `(A R⁻¹)ᵀ`.
     bound_rows: SMatrix<T, N, N>,
     general_rows: SMatrix<T, N, M>,
+    /// Whether some bound on `x` is finite.
+    bounded: bool,
+    /// Whether `bound_rows` holds `L⁻¹` of the current factor.
+    bound_rows_ready: bool,
     /// Proximal weight ε, zero when `H` is positive definite.
     eps: T,
+    /// Whether `H` is diagonal (then so are `R` and `R⁻¹`).
+    diagonal: bool,
     /// `v0 = R⁻ᵀ f` of the current solve.
     v0: SVector<T, N>,
     /// The signed shifted bound `b_i` of each working-set entry (see
     /// `signed_bound`), cached when the entry joins or `v0` changes.
     ws_bound: SVector<T, N>,
+    /// `L⁻¹ b` for `b_i = −ws_bound[i]`: the forward half of the dual
+    /// solve, extended by each push instead of recomputed each iteration.
+    fwd: SVector<T, N>,
     /// Whether each constraint is in the working set.
     in_bound: [bool; N],
     in_row: [bool; M],
@@ -308,12 +332,16 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             upper: *upper,
             row_lower: *row_lower,
             row_upper: *row_upper,
-            rinv: SMatrix::zeros(),
+            chol: SMatrix::zeros(),
             bound_rows: SMatrix::zeros(),
             general_rows: SMatrix::zeros(),
+            bounded: false,
+            bound_rows_ready: false,
             eps: T::zero(),
+            diagonal: false,
             v0: SVector::zeros(),
             ws_bound: SVector::zeros(),
+            fwd: SVector::zeros(),
             in_bound: [false; N],
             in_row: [false; M],
             ws: [(Constraint::Bound(0), T::one(), false); N],
@@ -355,8 +383,20 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.upper = *upper;
         self.row_lower = *row_lower;
         self.row_upper = *row_upper;
+        self.bounded = (0..N).any(|i| lower[i].is_finite() || upper[i].is_finite());
+        self.refresh_bound_rows();
         self.info = Info::default();
         Ok(())
+    }
+
+    /// Forms `R⁻ᵀ = L⁻¹`, the bound rows of `M`, if a bound on `x` is finite
+    /// and they are not formed yet: a problem without bounds never needs
+    /// them.
+    fn refresh_bound_rows(&mut self) {
+        if self.bounded && !self.bound_rows_ready {
+            lower_inverse(&self.chol, self.diagonal, &mut self.bound_rows);
+            self.bound_rows_ready = true;
+        }
     }
 
     /// Replaces `H` and `A` and factorises again; the working set is kept
@@ -366,22 +406,13 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         h: &SMatrix<T, N, N>,
         a: &SMatrix<T, M, N>,
     ) -> Result<(), QpError> {
-        let mut scale = T::zero();
-        for i in 0..N {
-            for j in 0..N {
-                if !h[(i, j)].is_finite() {
-                    return Err(QpError::NotFinite(QpData::Hessian(i, j)));
-                }
-                scale = scale.max(h[(i, j)].abs());
-            }
+        if let Some((i, j)) = first_not_finite(h) {
+            return Err(QpError::NotFinite(QpData::Hessian(i, j)));
         }
-        for i in 0..M {
-            for j in 0..N {
-                if !a[(i, j)].is_finite() {
-                    return Err(QpError::NotFinite(QpData::Rows(i, j)));
-                }
-            }
+        if let Some((i, j)) = first_not_finite(a) {
+            return Err(QpError::NotFinite(QpData::Rows(i, j)));
         }
+        let scale = h.as_slice().iter().fold(T::zero(), |m, x| m.max(x.abs()));
         let sym_tol = T::default_epsilon() * real(64.0) * scale.max(T::one());
         for i in 0..N {
             for j in i + 1..N {
@@ -390,11 +421,12 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 }
             }
         }
-        let sym = (h + h.transpose()) * real::<T>(0.5);
+        let sym = SMatrix::<T, N, N>::from_fn(|i, j| (h[(i, j)] + h[(j, i)]) * real(0.5));
+        let diagonal = (0..N).all(|j| (0..N).all(|i| i == j || sym[(i, j)] == T::zero()));
         let diag = (0..N).fold(T::zero(), |m, i| m.max(sym[(i, i)].abs()));
         // Positive definite "enough": every Cholesky pivot above the pivot
         // tolerance times the largest diagonal entry; otherwise proximal.
-        let definite = cholesky(&sym).filter(|l| {
+        let definite = factor(&sym, diagonal).filter(|l| {
             (0..N).all(|i| l[(i, i)] * l[(i, i)] > self.settings.pivot_tolerance * diag)
         });
         let (chol, eps) = match definite {
@@ -402,16 +434,35 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             None => {
                 let eps = self.settings.proximal_weight * diag.max(T::one());
                 let shifted = sym + SMatrix::<T, N, N>::identity() * eps;
-                (cholesky(&shifted).ok_or(QpError::Indefinite)?, eps)
+                (factor(&shifted, diagonal).ok_or(QpError::Indefinite)?, eps)
             }
         };
         self.h = sym;
-        self.a = *a;
         self.eps = eps;
-        self.rinv = upper_inverse(&chol.transpose());
-        self.bound_rows = self.rinv.transpose();
-        self.general_rows = a_times_upper(a, &self.rinv).transpose();
-        // The working set's factorisation depends on M: rebuild it.
+        self.diagonal = diagonal;
+        self.chol = chol;
+        self.bound_rows_ready = false;
+        self.refresh_bound_rows();
+        self.set_rows(a);
+        Ok(())
+    }
+
+    /// Replaces `A` only, keeping `H` and its factorisation (cheaper than
+    /// [`QpSolver::update_matrices`] when only the constraints moved); the
+    /// working set is kept.
+    pub fn update_rows(&mut self, a: &SMatrix<T, M, N>) -> Result<(), QpError> {
+        if let Some((i, j)) = first_not_finite(a) {
+            return Err(QpError::NotFinite(QpData::Rows(i, j)));
+        }
+        self.set_rows(a);
+        Ok(())
+    }
+
+    /// Stores `A` and its rows of `M`, `(A R⁻¹)ᵀ`, and refactorises the
+    /// working set, whose factorisation depends on them.
+    fn set_rows(&mut self, a: &SMatrix<T, M, N>) {
+        self.a = *a;
+        general_rows(a, &self.chol, self.diagonal, &mut self.general_rows);
         let kept = self.len;
         self.len = 0;
         self.in_bound = [false; N];
@@ -421,7 +472,6 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             let _ = self.push(c, s, eq);
         }
         self.info = Info::default();
-        Ok(())
     }
 
     /// The settings.
@@ -489,19 +539,54 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         }
     }
 
-    /// `m_c · v0`: how far the change of variables moves constraint `c`.
-    fn shift(&self, c: Constraint) -> T {
-        self.row(c).dot(&self.v0)
+    /// `v0 = R⁻ᵀ f`: `L v0 = f` by forward substitution (a scaling when `H`
+    /// is diagonal).
+    fn shift_of(&self, f: &SVector<T, N>) -> SVector<T, N> {
+        let l = &self.chol;
+        if self.diagonal {
+            return f.component_div(&l.diagonal());
+        }
+        // Full fixed-length columns (their zeros above the diagonal change
+        // nothing), with the diagonal entry restored after each axpy.
+        let mut y = *f;
+        for k in 0..N {
+            let yk = y[k] / l[(k, k)];
+            if yk != T::zero() {
+                y.axpy(-yk, &l.column(k), T::one());
+            }
+            y[k] = yk;
+        }
+        y
     }
 
-    /// A row of `M = [R⁻¹; A R⁻¹]`, as a column view.
-    fn row(
-        &self,
-        c: Constraint,
-    ) -> nalgebra::VectorView<'_, T, nalgebra::Const<N>, nalgebra::U1, nalgebra::Const<N>> {
+    /// `x = R⁻¹ u`: `Lᵀ x = u` by back substitution (dot products on the
+    /// contiguous columns of `L`; a scaling when `H` is diagonal).
+    fn primal(&self, u: &SVector<T, N>) -> SVector<T, N> {
+        let l = &self.chol;
+        if self.diagonal {
+            return u.component_div(&l.diagonal());
+        }
+        // Full fixed-length dot products: the zeros of column k above the
+        // diagonal meet the entries not solved yet, and entry k is zeroed.
+        let mut x = *u;
+        for k in (0..N).rev() {
+            let uk = x[k];
+            x[k] = T::zero();
+            x[k] = (uk - dot(&l.data.0[k], &x.data.0[0])) / l[(k, k)];
+        }
+        x
+    }
+
+    /// `m_c · v0`: how far the change of variables moves constraint `c`.
+    fn shift(&self, c: Constraint) -> T {
+        dot(self.row(c), &self.v0.data.0[0])
+    }
+
+    /// A row of `M = [R⁻¹; A R⁻¹]`: a contiguous column of the stored rows.
+    fn row(&self, c: Constraint) -> &[T; N] {
         match c {
-            Constraint::Bound(i) => self.bound_rows.column(i),
-            Constraint::Row(i) => self.general_rows.column(i),
+            Constraint::Bound(i) => &self.bound_rows.data.0[i],
+            Constraint::Row(i) => &self.general_rows.data.0[i],
         }
     }
 
@@ -540,27 +625,32 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         let mut y = SVector::<T, N>::zeros();
         for i in 0..n {
             let (ci, si, _) = self.ws[i];
-            let mut v = self.row(ci).dot(&mj) * (si * s);
+            let mut v = dot(self.row(ci), mj) * (si * s);
             for k in 0..i {
                 v -= self.l[(i, k)] * y[k];
             }
             y[i] = v;
         }
-        let norm = mj.norm_squared();
-        let mut d = norm;
-        for i in 0..n {
-            d -= y[i] * y[i] / self.dg[i];
-        }
-        if n >= N || !(d > self.settings.pivot_tolerance * norm) {
+        if n >= N {
             return Err(y);
         }
+        // The new row of L, `y_i / d_i`, stored ahead: row n is outside the
+        // factorisation until `len` grows, so a refusal leaves it unused.
+        let norm = dot(mj, mj);
+        let mut d = norm;
         for i in 0..n {
-            self.l[(n, i)] = y[i] / self.dg[i];
+            let lni = y[i] / self.dg[i];
+            d -= y[i] * lni;
+            self.l[(n, i)] = lni;
+        }
+        if !(d > self.settings.pivot_tolerance * norm) {
+            return Err(y);
         }
         self.l[(n, n)] = T::one();
         self.dg[n] = d;
         self.ws[n] = (c, s, eq);
         self.ws_bound[n] = self.bound_of(c, s);
+        self.fwd[n] = self.forward_entry(n);
         self.lambda[n] = T::zero();
         self.len = n + 1;
         self.mark(c, true);
@@ -596,32 +686,37 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// `p = −L⁻ᵀ D⁻¹ y` for `y = L⁻¹ m_c` of a dependent constraint: minus
     /// the coefficients of `m_c` in the working set's rows.
     fn null_direction(&self, y: SVector<T, N>) -> SVector<T, N> {
-        let n = self.len;
-        let mut z = y;
-        for i in 0..n {
-            z[i] /= self.dg[i];
+        -self.back_solve(&y)
+    }
+
+    /// Entry `i` of `L⁻¹ b`, `b_i = −ws_bound[i]`, from the entries before it.
+    fn forward_entry(&self, i: usize) -> T {
+        let mut v = -self.ws_bound[i];
+        for k in 0..i {
+            v -= self.l[(i, k)] * self.fwd[k];
         }
-        for i in (0..n).rev() {
-            for k in i + 1..n {
-                let t = self.l[(k, i)] * z[k];
-                z[i] -= t;
-            }
-        }
-        -z
+        v
     }
 
     /// Solves `L D Lᵀ x = b` over the working set.
     fn ldl_solve(&self, b: &SVector<T, N>) -> SVector<T, N> {
         let n = self.len;
-        let mut x = *b;
+        let mut y = *b;
         for i in 0..n {
             for k in 0..i {
-                let t = self.l[(i, k)] * x[k];
-                x[i] -= t;
+                let t = self.l[(i, k)] * y[k];
+                y[i] -= t;
             }
         }
+        self.back_solve(&y)
+    }
+
+    /// Solves `D Lᵀ x = y` over the working set (zero beyond it).
+    fn back_solve(&self, y: &SVector<T, N>) -> SVector<T, N> {
+        let n = self.len;
+        let mut x = SVector::<T, N>::zeros();
         for i in 0..n {
-            x[i] /= self.dg[i];
+            x[i] = y[i] / self.dg[i];
         }
         for i in (0..n).rev() {
             for k in i + 1..n {
@@ -695,28 +790,33 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// One strictly convex solve with linear term `f`.
     fn solve_inner(&mut self, f: &SVector<T, N>, iterations: &mut usize) -> Status {
         // v0 = R⁻ᵀ f; the shifts m_c · v0 are needed only for the working set.
-        let v0 = columns_times(&self.bound_rows, f);
+        let v0 = self.shift_of(f);
         self.v0 = v0;
         for i in 0..self.len {
             let (c, s, _) = self.ws[i];
             self.ws_bound[i] = self.bound_of(c, s);
+        }
+        for i in 0..self.len {
+            self.fwd[i] = self.forward_entry(i);
         }
         if !self.prepare_working_set() {
             return Status::Infeasible;
         }
         let tol_p = self.settings.primal_tolerance;
         let tol_d = self.settings.dual_tolerance;
+        // The last primal point in the LDP variables, `u = R x = v − v0`:
+        // `x` itself is formed only when bounds on it need checking.
+        let mut last = None;
         loop {
             if *iterations >= self.settings.max_iterations {
+                if let Some(u) = last {
+                    self.x = self.primal(&u);
+                }
                 return Status::MaxIterations;
             }
             *iterations += 1;
             let n = self.len;
-            let mut b = SVector::<T, N>::zeros();
-            for i in 0..n {
-                b[i] = -self.signed_bound(i);
-            }
-            let star = self.ldl_solve(&b);
+            let star = self.back_solve(&self.fwd);
             if !star.iter().all(|x| x.is_finite()) {
                 return Status::NumericalError;
             }
@@ -740,10 +840,20 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             let mut v = SVector::<T, N>::zeros();
             for i in 0..n {
                 let (c, s, _) = self.ws[i];
-                v.axpy(-(self.lambda[i] * s), &self.row(c), T::one());
+                let coefficient = self.lambda[i] * s;
+                for (vk, &mk) in v.as_mut_slice().iter_mut().zip(self.row(c)) {
+                    *vk -= coefficient * mk;
+                }
             }
-            self.x = columns_times(&self.rinv, &(v - v0));
-            let Some((c, s)) = self.most_violated(tol_p) else {
+            let u = v - v0;
+            last = Some(u);
+            if self.bounded {
+                self.x = self.primal(&u);
+            }
+            let Some((c, s)) = self.most_violated(&u, tol_p) else {
+                if !self.bounded {
+                    self.x = self.primal(&u);
+                }
                 return Status::Solved;
             };
             // A dependent constraint gives the dual null direction p (p_j = 1
@@ -829,7 +939,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         let mut g = SVector::<T, N>::zeros();
         for i in 0..n {
             let (ci, si, _) = self.ws[i];
-            g[i] = self.row(ci).dot(&mc) * si;
+            g[i] = dot(self.row(ci), mc) * si;
         }
         let alpha = self.ldl_solve(&g);
         let mut b = T::zero();
@@ -857,10 +967,11 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     }
 
     /// The constraint outside `W` violated most (by more than `tol`) at the
-    /// current `x`, with the sign of its violated side (one `A x` product:
-    /// column axpys, which vectorise, unlike row dot products).
-    fn most_violated(&self, tol: T) -> Option<(Constraint, T)> {
-        let ax = self.a * self.x;
+    /// primal point `u = R x` (and `x`, current when bounds are finite), with
+    /// the sign of its violated side. `A x = (A R⁻¹) u` comes from the stored
+    /// rows of `M` (dot products on contiguous columns), so `x` itself is
+    /// not needed for the rows.
+    fn most_violated(&self, u: &SVector<T, N>, tol: T) -> Option<(Constraint, T)> {
         let mut worst: Option<(Constraint, T, T)> = None;
         let mut consider = |c: Constraint, value: T, lo: T, hi: T| {
             let (excess, sign) = if value - hi > lo - value {
@@ -872,7 +983,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 worst = Some((c, sign, excess));
             }
         };
-        for i in 0..N {
+        for i in (0..N).filter(|_| self.bounded) {
             if !self.in_bound[i] {
                 consider(
                     Constraint::Bound(i),
@@ -886,7 +997,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             if !self.in_row[i] {
                 consider(
                     Constraint::Row(i),
-                    ax[i],
+                    dot(self.row(Constraint::Row(i)), &u.data.0[0]),
                     self.row_lower[i],
                     self.row_upper[i],
                 );
@@ -902,13 +1013,14 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         for i in 0..N {
             primal = primal.max(self.lower[i] - x[i]).max(x[i] - self.upper[i]);
         }
-        let ax = self.a * x;
+        let ax = columns_times(&self.a, x);
         for i in 0..M {
             primal = primal
                 .max(self.row_lower[i] - ax[i])
                 .max(ax[i] - self.row_upper[i]);
         }
-        let mut g = self.h * x + self.f;
+        let hx = columns_times(&self.h, x);
+        let mut g = hx + self.f;
         for (c, l) in self.multipliers() {
             match c {
                 Constraint::Bound(i) => g[i] += l,
@@ -917,7 +1029,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         }
         info.primal_residual = primal;
         info.dual_residual = g.amax();
-        info.objective = (x.dot(&(self.h * x)) * real(0.5)) + self.f.dot(x);
+        info.objective = (x.dot(&hx) * real(0.5)) + self.f.dot(x);
     }
 }
 
@@ -950,55 +1062,134 @@ fn check_bounds<T: Real>(lo: T, hi: T, what: QpData) -> Result<(), QpError> {
     Ok(())
 }
 
-/// The inverse of an upper-triangular matrix with a non-zero diagonal, by
-/// column back-substitution (axpys on contiguous columns).
-fn upper_inverse<T: Real, const N: usize>(r: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
-    let mut inv = SMatrix::<T, N, N>::zeros();
+/// The lower Cholesky factor of `H` (see [`cholesky`]); for a diagonal `H`
+/// the square roots of its diagonal, with the same failure on a pivot that
+/// is not positive.
+fn factor<T: Real, const N: usize>(
+    h: &SMatrix<T, N, N>,
+    diagonal: bool,
+) -> Option<SMatrix<T, N, N>> {
+    if !diagonal {
+        return cholesky(h);
+    }
+    let d = h.diagonal();
+    d.iter()
+        .all(|&x| x > T::zero() && x.is_finite())
+        .then(|| SMatrix::from_diagonal(&d.map(|x| x.sqrt())))
+}
+
+/// The inverse of a lower-triangular `L` with a non-zero diagonal, written
+/// into `inv`, by column forward substitution: axpys on contiguous columns
+/// that skip zeros (a diagonal `L` costs `N` divisions).
+fn lower_inverse<T: Real, const N: usize>(
+    l: &SMatrix<T, N, N>,
+    diagonal: bool,
+    inv: &mut SMatrix<T, N, N>,
+) {
+    *inv = SMatrix::zeros();
+    if diagonal {
+        for i in 0..N {
+            inv[(i, i)] = T::one() / l[(i, i)];
+        }
+        return;
+    }
     for j in 0..N {
         let mut b = inv.column_mut(j);
         b[j] = T::one();
-        for k in (0..=j).rev() {
-            let xk = b[k] / r[(k, k)];
-            b[k] = xk;
-            if k > 0 && xk != T::zero() {
-                b.rows_range_mut(0..k)
-                    .axpy(-xk, &r.column(k).rows_range(0..k), T::one());
+        for k in j..N {
+            let yk = b[k] / l[(k, k)];
+            b[k] = yk;
+            if yk != T::zero() && k + 1 < N {
+                b.rows_range_mut(k + 1..)
+                    .axpy(-yk, &l.column(k).rows_range(k + 1..), T::one());
             }
         }
     }
-    inv
 }
 
-/// `A U` for an upper-triangular `U`: column `j` is `Σ_{k ≤ j} U_kj a_k`,
-/// axpys of the contiguous columns `a_k` of `A` that skip the zeros of `U`
-/// (half the products of a dense multiply; a diagonal `U` costs `N` axpys).
-fn a_times_upper<T: Real, const N: usize, const M: usize>(
+/// The first non-finite entry of `m` (column by column), if any. The common
+/// all-finite case is one vectorised pass: `x · 0` is zero for every finite
+/// `x` and NaN otherwise.
+fn first_not_finite<T: Real, const R: usize, const C: usize>(
+    m: &SMatrix<T, R, C>,
+) -> Option<(usize, usize)> {
+    let entries = m.as_slice();
+    let (head, tail) = entries.split_at(entries.len() - entries.len() % 4);
+    let mut acc = [T::zero(); 4];
+    for c in head.chunks_exact(4) {
+        for k in 0..4 {
+            acc[k] += c[k] * T::zero();
+        }
+    }
+    let rest = tail.iter().fold(T::zero(), |s, &x| s + x * T::zero());
+    if (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest == T::zero() {
+        return None;
+    }
+    let k = entries.iter().position(|x| !x.is_finite())?;
+    Some((k % R, k / R))
+}
+
+/// `(A R⁻¹)ᵀ = (A L⁻ᵀ)ᵀ`, written into `out`, without forming the inverse.
+/// For a diagonal `L` it is `Aᵀ` with row `k` scaled by `1 / L_kk`.
+/// Otherwise `X Lᵀ = A` is solved column by column,
+/// `x_j = (a_j − Σ_{k<j} L_jk x_k) / L_jj`, in place on a copy of `A` with
+/// axpys of contiguous fixed-length columns that skip the zeros of `L`, and
+/// transposed into `out`.
+fn general_rows<T: Real, const N: usize, const M: usize>(
     a: &SMatrix<T, M, N>,
-    u: &SMatrix<T, N, N>,
-) -> SMatrix<T, M, N> {
-    let mut out = SMatrix::<T, M, N>::zeros();
+    l: &SMatrix<T, N, N>,
+    diagonal: bool,
+    out: &mut SMatrix<T, N, M>,
+) {
+    if diagonal {
+        out.tr_copy_from(a);
+        let scale = l.diagonal().map(|d| T::one() / d);
+        for mut col in out.column_iter_mut() {
+            col.component_mul_assign(&scale);
+        }
+        return;
+    }
+    let mut x = *a;
     for j in 0..N {
-        let mut col = out.column_mut(j);
-        for k in 0..=j {
-            if u[(k, j)] != T::zero() {
-                col.axpy(u[(k, j)], &a.column(k), T::one());
+        for k in 0..j {
+            let ljk = l[(j, k)];
+            if ljk != T::zero() {
+                let (xk, mut xj) = x.columns_range_pair_mut(k, j);
+                xj.axpy(-ljk, &xk, T::one());
             }
         }
+        x.column_mut(j).unscale_mut(l[(j, j)]);
     }
-    out
+    out.tr_copy_from(&x);
 }
 
-/// `B v` as axpys of the columns of `B`, skipping the zero entries of `v`
-/// (sparse rows of `A`, a zero `f`). Used for the triangular `R⁻¹` and
-/// `R⁻ᵀ`: their zeros add exact zeros, and full fixed-length columns
-/// vectorise, which costs fewer instructions than the triangular part with
-/// run-time ranges.
-fn columns_times<T: Real, const N: usize>(
-    b: &SMatrix<T, N, N>,
-    v: &SVector<T, N>,
-) -> SVector<T, N> {
-    let mut out = SVector::<T, N>::zeros();
-    for k in 0..N {
+/// `a · b` for fixed-length arrays, summed in four interleaved partial sums
+/// so that it vectorises (a plain running sum cannot be reordered by the
+/// compiler) and unrolls.
+fn dot<T: Real, const K: usize>(a: &[T; K], b: &[T; K]) -> T {
+    let split = K - K % 4;
+    let mut acc = [T::zero(); 4];
+    for (x, y) in a[..split].chunks_exact(4).zip(b[..split].chunks_exact(4)) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let rest = a[split..]
+        .iter()
+        .zip(&b[split..])
+        .fold(T::zero(), |s, (&x, &y)| s + x * y);
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
+}
+
+/// `B v` as axpys of the contiguous fixed-length columns of `B` (which
+/// vectorise), skipping the zero entries of `v`: `A x` and `H x` of the
+/// solution.
+fn columns_times<T: Real, const R: usize, const C: usize>(
+    b: &SMatrix<T, R, C>,
+    v: &SVector<T, C>,
+) -> SVector<T, R> {
+    let mut out = SVector::<T, R>::zeros();
+    for k in 0..C {
         if v[k] != T::zero() {
             out.axpy(v[k], &b.column(k), T::one());
         }
