@@ -202,7 +202,7 @@ pub enum Status {
     /// Not solved yet.
     #[default]
     Unsolved,
-    /// Optimal to the tolerances.
+    /// Optimal to the tolerances; the primal residual is checked at the end.
     Solved,
     /// No point satisfies the constraints; see [`QpSolver::infeasible_set`].
     Infeasible,
@@ -780,9 +780,16 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             }
             last_step = step;
         }
-        info.status = status;
         info.working_set = self.len;
-        self.finish(&mut info);
+        let scale = self.finish(&mut info);
+        // A proximal iteration that stalls on rounding must not report
+        // `Solved` for a point that misses its constraints: the working
+        // set's own checks allow `1e3 · primal_tolerance`, relative.
+        let tolerance = self.settings.primal_tolerance * real(1e3) * scale;
+        if status == Status::Solved && info.primal_residual > tolerance {
+            status = Status::NumericalError;
+        }
+        info.status = status;
         self.info = info;
         status
     }
@@ -1006,8 +1013,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         worst.map(|w| (w.0, w.1))
     }
 
-    /// Residuals and objective of `x` on the original problem.
-    fn finish(&self, info: &mut Info<T>) {
+    /// Residuals and objective of `x` on the original problem; returns the
+    /// scale `1 + max(‖x‖∞, ‖A x‖∞)` of the primal residual.
+    fn finish(&self, info: &mut Info<T>) -> T {
         let x = &self.x;
         let mut primal = T::zero();
         for i in 0..N {
@@ -1030,6 +1038,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         info.primal_residual = primal;
         info.dual_residual = g.amax();
         info.objective = (x.dot(&hx) * real(0.5)) + self.f.dot(x);
+        T::one() + x.amax().max(ax.amax())
     }
 }
 
