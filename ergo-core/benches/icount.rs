@@ -10,7 +10,7 @@ use std::hint::black_box;
 use ergo_core::Real;
 use ergo_core::anthropometry::{Anthropometry, Sex};
 use ergo_core::cop::Stance;
-use ergo_core::kinematics::Kinematics;
+use ergo_core::kinematics::{Jacobian, Kinematics};
 use ergo_core::model::{BodyModel, Side};
 use ergo_core::presets::{sagittal, whole_body};
 use ergo_core::real;
@@ -44,12 +44,13 @@ fn run<T: Real, const N: usize, const P: usize>(
     let stance = Stance::Single(Side::Right);
     let p = posture::<T, N>(0);
     let mut kin = Kinematics::new(model);
+    let mut jac = Jacobian::zeros();
     match kernel {
         "bundle" => {
-            measure(|| bundle(&mut kin, black_box(&p)));
+            measure(|| bundle(&mut kin, black_box(&p), &mut jac));
         }
         "fk_all_jacobians" => {
-            let _ = measure(|| fk_all_jacobians(&mut kin, black_box(&p)));
+            let _ = measure(|| fk_all_jacobians(&mut kin, black_box(&p), &mut jac));
         }
         "com_jacobian" => {
             let _ = measure(|| com_with_jacobian(&mut kin, black_box(&p)));

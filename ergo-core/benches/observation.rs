@@ -12,7 +12,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use ergo_core::Real;
 use ergo_core::anthropometry::{Anthropometry, Sex};
 use ergo_core::cop::Stance;
-use ergo_core::kinematics::Kinematics;
+use ergo_core::kinematics::{Jacobian, Kinematics};
 use ergo_core::model::{BodyModel, Side};
 use ergo_core::presets::{sagittal, whole_body};
 use ergo_core::real;
@@ -31,9 +31,12 @@ fn bench_preset<T: Real, const N: usize, const P: usize>(
     let p = posture::<T, N>(0);
     let mut g = c.benchmark_group(name);
     let mut kin = Kinematics::new(model);
-    g.bench_function("bundle", |b| b.iter(|| bundle(&mut kin, black_box(&p))));
+    let mut jac = Jacobian::zeros();
+    g.bench_function("bundle", |b| {
+        b.iter(|| bundle(&mut kin, black_box(&p), &mut jac))
+    });
     g.bench_function("fk_all_jacobians", |b| {
-        b.iter(|| fk_all_jacobians(&mut kin, black_box(&p)))
+        b.iter(|| fk_all_jacobians(&mut kin, black_box(&p), &mut jac))
     });
     g.bench_function("com_jacobian", |b| {
         b.iter(|| com_with_jacobian(&mut kin, black_box(&p)))

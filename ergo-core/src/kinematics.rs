@@ -22,14 +22,15 @@
 //! ```
 //! use ergo_core::anthropometry::{Anthropometry, Sex};
 //! use ergo_core::environment::Environment;
-//! use ergo_core::kinematics::{Kinematics, Posture};
+//! use ergo_core::kinematics::{Jacobian, Kinematics, Posture};
 //! use ergo_core::model::Side;
 //! use ergo_core::presets::whole_body;
 //!
 //! let a = Anthropometry::<f32>::de_leva(Sex::Female, 62.0, 1.65)?;
 //! let model = whole_body::model(&a)?;
 //! let kin = Kinematics::compute(&model, &Posture::zero())?;
-//! let j = kin.hand_jacobian(Side::Left)?; // 6 × (6 + 23), world-aligned
+//! let mut j = Jacobian::zeros();
+//! kin.hand_jacobian(Side::Left, &mut j)?; // 6 × (6 + 23), world-aligned
 //! assert_eq!(j.joints.ncols(), 23);
 //! // In the symmetric neutral pose gravity does not bend the lumbar joint.
 //! let g = kin.gravity(&Environment::default());
@@ -198,12 +199,23 @@ impl<T: Real, const N: usize> GeneralizedForce<T, N> {
 }
 
 /// A geometric Jacobian of a point: rows `vx vy vz ωx ωy ωz`, world-aligned.
+/// [`Kinematics::jacobian`] fills it in place.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Jacobian<T, const N: usize> {
     /// Columns for the base velocity `[ẋ0, ω0]`.
     pub base: Matrix6<T>,
     /// Columns for the joint velocities `q̇_h`.
     pub joints: SMatrix<T, 6, N>,
+}
+
+impl<T: Real, const N: usize> Jacobian<T, N> {
+    /// All zero: storage for [`Kinematics::jacobian`].
+    pub fn zeros() -> Self {
+        Self {
+            base: Matrix6::zeros(),
+            joints: SMatrix::zeros(),
+        }
+    }
 }
 
 /// The Jacobian of the whole-body centre of mass (3 rows).
@@ -308,7 +320,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     fn forward_planar(&mut self, q: &SVector<T, N>) {
         let model = self.model;
         for (i, joint) in model.joints().iter().enumerate() {
-            let (s, c) = q[i].sin_cos();
+            let (s, c) = q[i].sincos();
             let s = s * self.axis[i].y;
             let ((cp, sp), op) = match joint.parent {
                 LinkId::Base => ((T::one(), T::zero()), Vector3::zeros()),
@@ -331,7 +343,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let identity = Matrix3::identity();
         let zero = Vector3::zeros();
         for (i, joint) in model.joints().iter().enumerate() {
-            let (s, c) = q[i].sin_cos();
+            let (s, c) = q[i].sincos();
             let (rotation, origin, axis) = {
                 let (rp, op) = match joint.parent {
                     LinkId::Base => (&identity, &zero),
@@ -500,33 +512,38 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         }
     }
 
-    /// The geometric Jacobian of the world point `p` moving with `link`.
+    /// The geometric Jacobian of the world point `p` moving with `link`,
+    /// written into `out` (caller-owned, so that a control cycle neither
+    /// builds nor moves the 6×(6+N) matrix; every entry is overwritten).
     ///
-    /// Column of joint `j` on the link's chain: `[a_j × (p − o_j); a_j]`;
-    /// base block `[[I, −[p − x0]×], [0, I]]`.
+    /// Column of joint `j` on the link's chain: `[a_j × (p − o_j); a_j]`,
+    /// zero off the chain; base block `[[I, −[p − x0]×], [0, I]]`. `None`
+    /// (and `out` unchanged) if the model has no such link.
     #[inline]
-    pub fn jacobian(&self, link: LinkId, p: &Vector3<T>) -> Option<Jacobian<T, N>> {
+    pub fn jacobian(&self, link: LinkId, p: &Vector3<T>, out: &mut Jacobian<T, N>) -> Option<()> {
         if let LinkId::Joint(i) = link {
             self.rotation.get(i)?;
         }
-        let mut base = Matrix6::identity();
-        base.fixed_view_mut::<3, 3>(0, 3)
+        out.base = Matrix6::identity();
+        out.base
+            .fixed_view_mut::<3, 3>(0, 3)
             .copy_from(&(-(p - self.base_position).cross_matrix()));
-        let mut joints = SMatrix::<T, 6, N>::zeros();
+        out.joints = SMatrix::zeros();
         let p0 = self.point_to_base(p);
         for j in self.model.chain(link) {
             let (v, a) = self.column(&self.base_rotation, j, &(p0 - self.origin[j]));
-            joints.fixed_view_mut::<3, 1>(0, j).copy_from(&v);
-            joints.fixed_view_mut::<3, 1>(3, j).copy_from(&a);
+            out.joints.fixed_view_mut::<3, 1>(0, j).copy_from(&v);
+            out.joints.fixed_view_mut::<3, 1>(3, j).copy_from(&a);
         }
-        Some(Jacobian { base, joints })
+        Some(())
     }
 
-    /// The Jacobian of the grip point of the hand on `side`.
-    pub fn hand_jacobian(&self, side: Side) -> Result<Jacobian<T, N>, Error> {
+    /// The Jacobian of the grip point of the hand on `side`, written into
+    /// `out` as by [`Kinematics::jacobian`].
+    pub fn hand_jacobian(&self, side: Side, out: &mut Jacobian<T, N>) -> Result<(), Error> {
         let link = self.model.hand(side)?.link;
         let p = self.hand(side)?;
-        self.jacobian(link, &p).ok_or(Error::MissingHand(side))
+        self.jacobian(link, &p, out).ok_or(Error::MissingHand(side))
     }
 
     /// `S_j − M_j o_j` in Σ0: the mass-weighted lever arm of the subtree

@@ -51,7 +51,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use crate::Real;
 use crate::error::{Error, Input, finite, finite_all, non_negative, positive};
-use crate::kinematics::Kinematics;
+use crate::kinematics::{Jacobian, Kinematics};
 use crate::linalg::{LeastSquares, RankSettings, left_svd};
 use crate::model::Side;
 use crate::real::real;
@@ -442,7 +442,8 @@ pub(crate) fn manipulability_of_valid<T: Real, const N: usize>(
     joints: [usize; ARM_JOINTS],
     muscles: &ArmMuscles<T>,
 ) -> Result<MuscularManipulability<T>, Error> {
-    let full = kin.hand_jacobian(side)?;
+    let mut full = Jacobian::zeros();
+    kin.hand_jacobian(side, &mut full)?;
     let mut q = SVector::<T, ARM_JOINTS>::zeros();
     let mut j = SMatrix::<T, 3, ARM_JOINTS>::zeros();
     for (c, &joint) in joints.iter().enumerate() {

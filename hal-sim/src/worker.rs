@@ -102,7 +102,7 @@ use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
 
 use ergo_core::anthropometry::Anthropometry;
-use ergo_core::kinematics::{Kinematics, Posture};
+use ergo_core::kinematics::{Jacobian, Kinematics, Posture};
 use ergo_core::model::{BodyModel, Side};
 use ergo_core::presets::{sagittal, whole_body};
 use ergo_core::{Error, Input};
@@ -707,11 +707,11 @@ impl Worker {
         kin: &Kinematics<'_, f64, N>,
         coords: &[[usize; 2]; U],
     ) -> Result<SMatrix<f64, 3, U>, Error> {
-        let hand = kin.hand_jacobian(self.hand)?;
+        let (mut hand, mut foot) = (Jacobian::zeros(), Jacobian::zeros());
+        kin.hand_jacobian(self.hand, &mut hand)?;
         let link = self.model.foot(Side::Right)?.link;
         let foot_origin = kin.origin(link).ok_or(Error::MissingFoot(Side::Right))?;
-        let foot = kin
-            .jacobian(link, &foot_origin)
+        kin.jacobian(link, &foot_origin, &mut foot)
             .ok_or(Error::MissingFoot(Side::Right))?;
         let lever = (kin.hand(self.hand)? - foot_origin).cross_matrix();
         let hv = hand.joints.fixed_rows::<3>(0);

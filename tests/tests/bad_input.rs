@@ -5,7 +5,7 @@ use ergo_core::cop::{GroundReaction, Stance, cop};
 use ergo_core::environment::Environment;
 use ergo_core::identification::{Selection, SescIdentification};
 use ergo_core::kalman::{ComFilter, KalmanSettings};
-use ergo_core::kinematics::{Kinematics, Posture, Wrench};
+use ergo_core::kinematics::{Jacobian, Kinematics, Posture, Wrench};
 use ergo_core::linalg::RankSettings;
 use ergo_core::load::{HandLoads, Tool};
 use ergo_core::model::{BodyModel, LinkId, Side};
@@ -237,12 +237,13 @@ fn exercise<const N: usize>(
     let Ok(kin) = Kinematics::compute(model, p) else {
         return;
     };
+    let mut jac = Jacobian::zeros();
     for s in Side::BOTH {
-        let _ = kin.hand_jacobian(s);
+        let _ = kin.hand_jacobian(s, &mut jac);
         let _ = kin.heel_toe(s);
     }
     let _ = kin.com_jacobian();
-    let _ = kin.jacobian(LinkId::Joint(f[2].abs() as usize), &v[0]);
+    let _ = kin.jacobian(LinkId::Joint(f[2].abs() as usize), &v[0], &mut jac);
     let _ = kin.static_torques(
         &env,
         &[(

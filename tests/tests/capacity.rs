@@ -7,7 +7,7 @@
 
 use ergo_core::Real;
 use ergo_core::environment::Environment;
-use ergo_core::kinematics::{Kinematics, Posture};
+use ergo_core::kinematics::{Jacobian, Kinematics, Posture};
 use ergo_core::manipulability::Manipulability;
 use ergo_core::model::{BodyModel, Side};
 use ergo_core::muscle::{ArmMuscles, muscular_manipulability};
@@ -113,7 +113,9 @@ fn check<T: Real>(model: &BodyModel<T, 4>, tol: f64) {
             &p.hand,
             tol,
         );
-        let j = kin.hand_jacobian(Side::Right).expect("jacobian").joints;
+        let mut jac = Jacobian::zeros();
+        kin.hand_jacobian(Side::Right, &mut jac).expect("jacobian");
+        let j = jac.joints;
         let rows: Vec<f64> = (0..6)
             .flat_map(|r| (0..4).map(move |c| j[(r, c)]))
             .map(f64_of)

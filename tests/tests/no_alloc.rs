@@ -7,7 +7,7 @@ use ergo_core::fatigue::{Fatigue, FatigueParams};
 use ergo_core::handload::{Contact, HandLoad2};
 use ergo_core::identification::{Selection, SescIdentification, select_poses};
 use ergo_core::kalman::{ComFilter, KalmanSettings};
-use ergo_core::kinematics::{Kinematics, Posture, Wrench};
+use ergo_core::kinematics::{Jacobian, Kinematics, Posture, Wrench};
 use ergo_core::linalg::RankSettings;
 use ergo_core::load::{HandLoads, Tool};
 use ergo_core::manipulability::Manipulability;
@@ -46,7 +46,8 @@ fn observation_kernels_do_not_allocate() {
         let mut p = Posture::<f64, 23>::zero();
         p.q = SVector::from_fn(|i, _| 0.05 * i as f64);
         let kin = Kinematics::compute(&model, &p).expect("kin");
-        let _ = kin.hand_jacobian(Side::Right).expect("jacobian");
+        kin.hand_jacobian(Side::Right, &mut Jacobian::zeros())
+            .expect("jacobian");
         let _ = kin.com_jacobian();
         let _ = kin.gravity(&env);
         let sesc = Sesc::from_model(&model);
@@ -89,8 +90,9 @@ fn observation_kernels_do_not_allocate() {
             SVector::from([0.4, 0.5, 0.1, 1.2]),
         ))
         .expect("posture");
-        let j = kin.hand_jacobian(Side::Right).expect("jacobian").joints;
-        let m = Manipulability::of(&j).expect("svd");
+        let mut j = Jacobian::zeros();
+        kin.hand_jacobian(Side::Right, &mut j).expect("jacobian");
+        let m = Manipulability::of(&j.joints).expect("svd");
         let _ = m
             .velocity_radius(&SVector::from([1.0, 0.0, 0.0, 0.0, 0.0, 0.0]))
             .expect("radius");
@@ -167,7 +169,8 @@ fn observation_kernels_do_not_allocate() {
         let _ = load.solve().expect("balanced");
         // And the f32 path.
         let kin = Kinematics::compute(&sag, &Posture::zero()).expect("kin");
-        let _ = kin.hand_jacobian(Side::Right).expect("jacobian");
+        kin.hand_jacobian(Side::Right, &mut Jacobian::zeros())
+            .expect("jacobian");
     });
     assert_eq!(n, 0, "a kernel allocated");
 }

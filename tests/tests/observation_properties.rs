@@ -2,7 +2,7 @@
 
 use ergo_core::cop::{GroundReaction, Stance, cop};
 use ergo_core::environment::Environment;
-use ergo_core::kinematics::{Kinematics, Posture};
+use ergo_core::kinematics::{Jacobian, Kinematics, Posture};
 use ergo_core::load::{HandLoads, Tool};
 use ergo_core::model::{BodyModel, LinkId, Side};
 use ergo_core::overloading::overloading_torques;
@@ -82,7 +82,8 @@ fn check_jacobians<const N: usize>(
 ) {
     let kin = Kinematics::compute(model, p).expect("posture");
     let at = kin.point(link, &local).expect("link");
-    let jac = kin.jacobian(link, &at).expect("link");
+    let mut jac = Jacobian::zeros();
+    kin.jacobian(link, &at, &mut jac).expect("link");
     let cols = fd_columns(p, |a, b, d| {
         let (ka, kb) = (
             Kinematics::compute(model, a).expect("a"),

@@ -60,16 +60,18 @@ fn check<T: Real, const N: usize>(model: &BodyModel<T, N>, file: &str, tol: f64)
         for (name, want) in &p.frames {
             let (kind, s) = name.split_once('_').expect("frame name");
             let s = side(s);
-            let (at, jac) = match kind {
-                "hand" => (
-                    kin.hand(s).expect("hand"),
-                    kin.hand_jacobian(s).expect("hand"),
-                ),
+            let mut jac = Jacobian::zeros();
+            let at = match kind {
+                "hand" => {
+                    kin.hand_jacobian(s, &mut jac).expect("hand");
+                    kin.hand(s).expect("hand")
+                }
                 "heel" | "toe" => {
                     let (heel, toe) = kin.heel_toe(s).expect("foot");
                     let at = if kind == "heel" { heel } else { toe };
                     let link = model.foot(s).expect("foot").link;
-                    (at, kin.jacobian(link, &at).expect("link"))
+                    kin.jacobian(link, &at, &mut jac).expect("link");
+                    at
                 }
                 other => panic!("unknown frame {other}"),
             };

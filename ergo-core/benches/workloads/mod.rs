@@ -12,7 +12,7 @@ use ergo_core::cop::Stance;
 use ergo_core::environment::Environment;
 use ergo_core::identification::{Selection, SescIdentification};
 use ergo_core::kalman::{ComFilter, KalmanSettings};
-use ergo_core::kinematics::{Kinematics, Posture, Wrench};
+use ergo_core::kinematics::{Jacobian, Kinematics, Posture, Wrench};
 use ergo_core::linalg::RankSettings;
 use ergo_core::load::{HandLoads, Tool};
 use ergo_core::model::{BodyModel, Side};
@@ -48,8 +48,12 @@ fn hand_force<T: Real>() -> Wrench<T> {
 /// Pinocchio's bundle: FK with all frames, the right hand's Jacobian, CoM,
 /// CoM Jacobian, gravity, and static torques under a right-hand force. Each
 /// result is handed to `black_box` where it is made, as a caller would use
-/// it in place.
-pub fn bundle<T: Real, const N: usize>(kin: &mut Kinematics<'_, T, N>, p: &Posture<T, N>) {
+/// it in place; the hand Jacobian goes into the caller's `jac`.
+pub fn bundle<T: Real, const N: usize>(
+    kin: &mut Kinematics<'_, T, N>,
+    p: &Posture<T, N>,
+    jac: &mut Jacobian<T, N>,
+) {
     kin.update(p).expect("posture");
     let model = kin.model();
     // Every contact frame once, like Pinocchio's updateFramePlacements.
@@ -64,7 +68,8 @@ pub fn bundle<T: Real, const N: usize>(kin: &mut Kinematics<'_, T, N>, p: &Postu
         }
     }
     let link = model.hand(Side::Right).expect("hand").link;
-    black_box(kin.jacobian(link, &grip).expect("hand"));
+    kin.jacobian(link, &grip, jac).expect("hand");
+    black_box(&*jac);
     black_box(kin.com());
     black_box(kin.com_jacobian());
     let env = Environment::default();
@@ -79,18 +84,19 @@ pub fn bundle<T: Real, const N: usize>(kin: &mut Kinematics<'_, T, N>, p: &Postu
 pub fn fk_all_jacobians<T: Real, const N: usize>(
     kin: &mut Kinematics<'_, T, N>,
     p: &Posture<T, N>,
+    jac: &mut Jacobian<T, N>,
 ) -> T {
     kin.update(p).expect("posture");
     let model = kin.model();
     let mut acc = T::zero();
     for side in Side::BOTH {
-        if let Ok(j) = kin.hand_jacobian(side) {
-            acc += j.joints[(0, 0)];
+        if kin.hand_jacobian(side, jac).is_ok() {
+            acc += jac.joints[(0, 0)];
         }
         if let (Ok(foot), Ok((heel, toe))) = (model.foot(side), kin.heel_toe(side)) {
             for at in [heel, toe] {
-                let j = kin.jacobian(foot.link, &at).expect("link");
-                acc += j.joints[(2, 0)];
+                kin.jacobian(foot.link, &at, jac).expect("link");
+                acc += jac.joints[(2, 0)];
             }
         }
     }

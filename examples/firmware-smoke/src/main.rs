@@ -21,7 +21,7 @@ use ergo_core::environment::Environment;
 use ergo_core::fatigue::{Fatigue, FatigueParams};
 use ergo_core::handload::{Contact, HandLoad4};
 use ergo_core::kalman::{ComFilter, KalmanSettings};
-use ergo_core::kinematics::{Kinematics, Posture};
+use ergo_core::kinematics::{Jacobian, Kinematics, Posture};
 use ergo_core::load::{HandLoads, Tool};
 use ergo_core::manipulability::Manipulability;
 use ergo_core::model::Side;
@@ -71,8 +71,9 @@ fn arm_capacity() -> Result<(f32, f32, f32, f32), ergo_core::Error> {
     let muscles = ArmMuscles::mobl()?;
     let q = SVector::from([0.9, 0.7, 0.2, 1.4]);
     let mut kin = Kinematics::compute(&model, &Posture::new(Vector3::zeros(), q))?;
-    let j = kin.hand_jacobian(Side::Right)?.joints;
-    let w = Manipulability::of(&j.fixed_rows::<3>(0).into_owned())?.scalar();
+    let mut j = Jacobian::zeros();
+    kin.hand_jacobian(Side::Right, &mut j)?;
+    let w = Manipulability::of(&j.joints.fixed_rows::<3>(0).into_owned())?.scalar();
     if !(w > 0.0) {
         return Err(ergo_core::Error::Singular(ergo_core::Input::Jacobian));
     }
