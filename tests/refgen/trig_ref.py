@@ -1,0 +1,113 @@
+#!/usr/bin/env python3
+"""Reference data for ergo_core::trig, computed with mpmath.
+
+Derives the Cody-Waite split of pi/2 that trig.rs uses (P1 and P2 with 42
+significant bits for f64, 19 for f32; P3 rounded to the format), enumerates
+every k of the reduced range to find the format number closest to a nonzero
+multiple k pi/2 (the worst case of the reduction), and writes correctly
+rounded sin and cos (300-bit mpmath, rounded to nearest in the format) at
+arguments that test the kernel, as IEEE bit patterns [x, sin x, cos x]: a grid over the reduced range, the format
+numbers next to every multiple of pi/2 in it (three on each side for
+|k| <= 16), the enumerated worst cases,
+numbers near the quadrant boundaries (odd multiples of pi/4), tiny numbers,
+and both ends of the range.
+
+Usage: pip install mpmath numpy; python3 tests/refgen/trig_ref.py
+"""
+
+import json
+import pathlib
+
+import mpmath as mp
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+mp.mp.prec = 300
+PIO2 = mp.pi / 2
+
+# (name, numpy type, significand bits, bits of P1 and P2, |k| bound 2^K, reduced range)
+FORMATS = [
+    ("f64", np.float64, 53, 42, 10, 1024.0),
+    ("f32", np.float32, 24, 19, 4, 16.0),
+]
+
+
+def round_bits(x, bits):
+    """x rounded to nearest with `bits` significant bits."""
+    with mp.workprec(bits):
+        return +x
+
+
+def split(bits, p):
+    p1 = round_bits(PIO2, bits)
+    p2 = round_bits(PIO2 - p1, bits)
+    p3 = round_bits(PIO2 - p1 - p2, p)
+    return p1, p2, p3
+
+
+def neighbours(dt, x, n):
+    """The n format numbers on each side of the one nearest x, and it."""
+    f = dt(float(x))
+    out = [f]
+    lo = hi = f
+    for _ in range(n):
+        lo = np.nextafter(lo, dt(-np.inf))
+        hi = np.nextafter(hi, dt(np.inf))
+        out += [lo, hi]
+    return out
+
+
+def worst_case(dt, kmax):
+    best = (mp.inf, 0, None)
+    for k in range(1, kmax + 1):
+        for f in neighbours(dt, k * PIO2, 1):
+            d = abs(mp.mpf(float(f)) - k * PIO2)
+            if d < best[0]:
+                best = (d, k, f)
+    return best
+
+
+def main():
+    out = {}
+    for name, dt, p, bits, kbits, limit in FORMATS:
+        p1, p2, p3 = split(bits, p)
+        residual = PIO2 - p1 - p2 - p3
+        kmax = int(limit * 2 / float(mp.pi)) + 1
+        assert kmax < 2**kbits and bits + 1 + kbits == p
+        dist, k_worst, x_worst = worst_case(dt, kmax)
+        args = set()
+        for x in np.linspace(-limit, limit, 2001):
+            args.add(dt(x))
+        for k in range(-kmax, kmax + 1):
+            n = 3 if abs(k) <= 16 else 0
+            args.update(neighbours(dt, k * PIO2, n))
+            args.update(neighbours(dt, (2 * k + 1) * mp.pi / 4, n))
+        args.update(neighbours(dt, -x_worst, 0) + neighbours(dt, x_worst, 0))
+        for e in range(-30, 0, 3):
+            args.update([dt(2.0**e), dt(-(2.0**e)), dt(1.1 * 2.0**e)])
+        args.update(neighbours(dt, limit, 2) + neighbours(dt, -limit, 2))
+        args.add(dt(0.0))
+        args = sorted(a for a in args if abs(a) <= limit)
+        # Bit patterns, so that no decimal parser can move a value by an ulp.
+        bits = np.uint64 if dt is np.float64 else np.uint32
+        points = []
+        for a in args:
+            x = mp.mpf(float(a))
+            row = [a, dt(float(round_bits(mp.sin(x), p))), dt(float(round_bits(mp.cos(x), p)))]
+            points.append([int(np.array(v, dt).view(bits)) for v in row])
+        out[name] = {
+            "pi_over_2": [float(v) for v in (p1, p2, p3)],
+            "split_residual_log2": float(mp.log(abs(residual), 2)),
+            "closest_to_multiple": {"k": k_worst, "x": float(x_worst), "log2_distance": float(mp.log(dist, 2))},
+            "points": points,
+        }
+        print(name, "P =", out[name]["pi_over_2"], "residual 2^%.1f" % out[name]["split_residual_log2"],
+              "closest k =", k_worst, "2^%.1f" % out[name]["closest_to_multiple"]["log2_distance"],
+              len(points), "points")
+    path = ROOT / "data" / "trig" / "sincos.json"
+    path.write_text(json.dumps(out, separators=(",", ":")) + "\n")
+    print("wrote", path)
+
+
+if __name__ == "__main__":
+    main()
