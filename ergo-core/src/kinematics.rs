@@ -242,8 +242,11 @@ pub struct Kinematics<'m, T, const N: usize> {
     origin: [Vector3<T>; N],
     /// Joint axes in Σ0.
     axis: [Vector3<T>; N],
-    /// Σ m_k c_k over the subtree moved by each joint, in Σ0.
-    moment: [Vector3<T>; N],
+    /// `S_j − M_j o_j` in Σ0: the mass-weighted lever arm about joint j of
+    /// the subtree it moves (mass `M_j`, mass moment `S_j = Σ m_k c_k`).
+    /// The forward pass keeps each link's own `m_i c_i` here until it has
+    /// summed the subtrees.
+    lever: [Vector3<T>; N],
     /// Whole-body CoM in Σ0.
     com: Vector3<T>,
     /// The joint angles of the last update.
@@ -270,7 +273,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             origin: [Vector3::zeros(); N],
             // The zero posture's axes; on a planar model they never change.
             axis: core::array::from_fn(|i| model.joints()[i].axis),
-            moment: [Vector3::zeros(); N],
+            lever: [Vector3::zeros(); N],
             com: Vector3::zeros(),
             q: SVector::zeros(),
         };
@@ -305,11 +308,12 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let base = model.base();
         let mut total = base.com * base.mass;
         for i in (0..N).rev() {
-            let m = self.moment[i];
+            let m = self.lever[i];
             match model.joints()[i].parent {
-                LinkId::Joint(p) => self.moment[p] += m,
+                LinkId::Joint(p) => self.lever[p] += m,
                 LinkId::Base => total += m,
             }
+            self.lever[i] = m - self.origin[i] * model.subtree_mass(i);
         }
         self.com = total / model.total_mass();
     }
@@ -332,7 +336,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             let (ci, si) = (cp * c - sp * s, sp * c + cp * s);
             let origin = op + rotate_y(cp, sp, &joint.origin);
             let link = &model.links()[i];
-            self.moment[i] = (origin + rotate_y(ci, si, &link.com)) * link.mass;
+            self.lever[i] = (origin + rotate_y(ci, si, &link.com)) * link.mass;
             self.rotation[i] = rotation_y(ci, si);
             self.origin[i] = origin;
         }
@@ -364,7 +368,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
                 }
             };
             let link = &model.links()[i];
-            self.moment[i] = (origin + rotation * link.com) * link.mass;
+            self.lever[i] = (origin + rotation * link.com) * link.mass;
             self.rotation[i] = rotation;
             self.origin[i] = origin;
             self.axis[i] = axis;
@@ -512,6 +516,18 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         }
     }
 
+    /// Joint `j`'s torque `a_j · (m + r × f)` for the wrench `(f, m)` at
+    /// the lever `r`, all in Σ0; on a planar model `a_j = ±e_y`, so only
+    /// the y component is formed.
+    #[inline(always)]
+    fn torque(&self, j: usize, r: &Vector3<T>, f: &Vector3<T>, m: &Vector3<T>) -> T {
+        if self.model.is_planar() {
+            self.axis[j].y * (m.y + r.z * f.x - r.x * f.z)
+        } else {
+            self.axis[j].dot(&(m + r.cross(f)))
+        }
+    }
+
     /// The geometric Jacobian of the world point `p` moving with `link`,
     /// written into `out` (caller-owned, so that a control cycle neither
     /// builds nor moves the 6×(6+N) matrix; every entry is overwritten).
@@ -546,12 +562,6 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         self.jacobian(link, &p, out).ok_or(Error::MissingHand(side))
     }
 
-    /// `S_j − M_j o_j` in Σ0: the mass-weighted lever arm of the subtree
-    /// moved by joint `j` about the joint.
-    fn subtree_lever(&self, j: usize) -> Vector3<T> {
-        self.moment[j] - self.origin[j] * self.model.subtree_mass(j)
-    }
-
     /// The Jacobian of the whole-body CoM.
     ///
     /// Column of joint `j`: `a_j × (S_j − M_j o_j) / M`, with `M_j` the mass
@@ -566,7 +576,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let mut joints = SMatrix::<T, 3, N>::zeros();
         let rotation = self.base_rotation / total;
         for j in 0..N {
-            let (v, _) = self.column(&rotation, j, &self.subtree_lever(j));
+            let (v, _) = self.column(&rotation, j, &self.lever[j]);
             joints.set_column(j, &v);
         }
         ComJacobian { base, joints }
@@ -584,7 +594,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         // Joint j: g times the world z of R0 (a_j × (S_j − M_j o_j)).
         let scaled = self.base_rotation * env.gravity();
         for j in 0..N {
-            g.joints[j] = self.column(&scaled, j, &self.subtree_lever(j)).0.z;
+            g.joints[j] = self.column(&scaled, j, &self.lever[j]).0.z;
         }
         g
     }
@@ -615,7 +625,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             self.point_to_base(p),
         );
         for j in self.model.chain(link) {
-            out.joints[j] += self.axis[j].dot(&(m0 + (p0 - self.origin[j]).cross(&f0)));
+            out.joints[j] += self.torque(j, &(p0 - self.origin[j]), &f0, &m0);
         }
         Some(())
     }

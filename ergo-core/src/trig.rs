@@ -23,12 +23,14 @@
 //! multiple of π/2 (enumerated over every k by `tests/refgen/trig_ref.py`):
 //! the reduction's relative error is below `2^-68` and `2^-32`.
 //!
-//! **Polynomials** on `|r| ≤ π/4` (Taylor series, `z = r²`):
+//! **Polynomials** on `|r| ≤ π/4` (`z = r²`):
 //! `sin(r + lo) ≈ r + r z S(z) + lo` and `cos(r + lo) ≈ 1 − z/2 + z² C(z) − r lo`,
-//! with `S` through `r^17` and `C` through `r^16` for `f64` (truncation below
-//! `2^-58` relative), through `r^9` and `r^10` for `f32` (below `2^-28`).
-//! The rounding error of `1 − z/2` is added back. The quadrant `k mod 4`
-//! then swaps and negates the pair.
+//! where `S` and `C` are Chebyshev fits in `z` of `(sin r − r)/r³` and
+//! `(cos r − 1 + z/2)/z²` (Cody and Waite's form; coefficients fitted with
+//! mpmath by `tests/refgen/trig_ref.py`): 6 coefficients each for `f64`,
+//! with relative errors of `2^-55.5` (sin) and `2^-59.5` (cos), 3 each for
+//! `f32`, `2^-26.2` and `2^-30.2`. The rounding error of `1 − z/2` is added
+//! back. The quadrant `k mod 4` then swaps and negates the pair.
 //!
 //! **Accuracy.** Measured in `tests/tests/trig.rs` against mpmath's
 //! correctly rounded values (`tests/data/trig/`) and against libm on a dense
@@ -86,9 +88,9 @@ trait Format: RealField + Copy + SinCos {
     const SHIFT: Self;
     /// `π/2 ≈ P1 + P2 + P3` (Cody–Waite split, see the module docs).
     const PI_OVER_2: [Self; 3];
-    /// Taylor coefficients of `(sin r − r) / r³` in `z = r²`: `(−1)^k/(2k+1)!`, k ≥ 1.
+    /// Coefficients of `S(z) ≈ (sin r − r) / r³` in `z = r²`, ascending.
     const SIN: &'static [Self];
-    /// Taylor coefficients of `(cos r − 1 + z/2) / z²`: `(−1)^k/(2k)!`, k ≥ 2.
+    /// Coefficients of `C(z) ≈ (cos r − 1 + z/2) / z²`, ascending.
     const COS: &'static [Self];
     /// `k mod 4` from `x · 2/π + SHIFT`, whose last significand bits hold `k`.
     fn quadrant(shifted: Self) -> u32;
@@ -105,23 +107,20 @@ impl Format for f64 {
         1.6446256936324258e-26,
     ];
     const SIN: &'static [Self] = &[
-        -1.0 / 6.0,
-        1.0 / 120.0,
-        -1.0 / 5040.0,
-        1.0 / 362880.0,
-        -1.0 / 39916800.0,
-        1.0 / 6227020800.0,
-        -1.0 / 1307674368000.0,
-        1.0 / 355687428096000.0,
+        -0.16666666666666666,
+        0.008333333333330948,
+        -0.0001984126983675854,
+        2.7557316102534617e-6,
+        -2.505113184128889e-8,
+        1.5918129027234826e-10,
     ];
     const COS: &'static [Self] = &[
-        1.0 / 24.0,
-        -1.0 / 720.0,
-        1.0 / 40320.0,
-        -1.0 / 3628800.0,
-        1.0 / 479001600.0,
-        -1.0 / 87178291200.0,
-        1.0 / 20922789888000.0,
+        0.041666666666666664,
+        -0.0013888888888887398,
+        2.4801587298765665e-5,
+        -2.7557317271718644e-7,
+        2.087614626607931e-9,
+        -1.1382632258093615e-11,
     ];
 
     #[inline(always)]
@@ -139,8 +138,8 @@ impl Format for f32 {
     const TWO_OVER_PI: Self = core::f32::consts::FRAC_2_PI;
     const SHIFT: Self = 12582912.0;
     const PI_OVER_2: [Self; 3] = [1.570797, -6.397586e-7, 7.443548e-13];
-    const SIN: &'static [Self] = &[-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0];
-    const COS: &'static [Self] = &[1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0, -1.0 / 3628800.0];
+    const SIN: &'static [Self] = &[-0.16666664, 0.008332748, -0.0001958789];
+    const COS: &'static [Self] = &[0.041666664, -0.0013888302, 2.4547942e-5];
 
     #[inline(always)]
     fn quadrant(shifted: Self) -> u32 {

@@ -1,8 +1,11 @@
 #!/usr/bin/env python3
 """Reference data for ergo_core::trig, computed with mpmath.
 
-Derives the Cody-Waite split of pi/2 that trig.rs uses (P1 and P2 with 42
-significant bits for f64, 19 for f32; P3 rounded to the format), enumerates
+Fits the polynomials that trig.rs uses (Chebyshev fits of S(z) = (sin r - r)/r^3
+and C(z) = (cos r - 1 + z/2)/z^2 in z = r^2 on |r| <= pi/4, 6 coefficients each
+for f64, 3 for f32, with the worst relative error of the resulting sin and
+cos), derives the Cody-Waite split of pi/2 (P1 and P2 with 42 significant
+bits for f64, 19 for f32; P3 rounded to the format), enumerates
 every k of the reduced range to find the format number closest to a nonzero
 multiple k pi/2 (the worst case of the reduction), and writes correctly
 rounded sin and cos (300-bit mpmath, rounded to nearest in the format) at
@@ -25,11 +28,52 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 mp.mp.prec = 300
 PIO2 = mp.pi / 2
 
-# (name, numpy type, significand bits, bits of P1 and P2, |k| bound 2^K, reduced range)
+# (name, numpy type, significand bits, bits of P1 and P2, |k| bound 2^K,
+#  reduced range, coefficients of S and of C)
 FORMATS = [
-    ("f64", np.float64, 53, 42, 10, 1024.0),
-    ("f32", np.float32, 24, 19, 4, 16.0),
+    ("f64", np.float64, 53, 42, 10, 1024.0, 6),
+    ("f32", np.float32, 24, 19, 4, 16.0, 3),
 ]
+# The polynomials' interval: |r| <= pi/4 and a little, since k = round(x 2/pi)
+# is computed in the format.
+R = mp.pi / 4 * (1 + mp.mpf(2) ** -20)
+
+
+def s_of_z(z):
+    """S(z) = (sin r - r) / r^3 with z = r^2."""
+    if z == 0:
+        return -mp.mpf(1) / 6
+    r = mp.sqrt(z)
+    return (mp.sin(r) - r) / (r * z)
+
+
+def c_of_z(z):
+    """C(z) = (cos r - 1 + z/2) / z^2 with z = r^2."""
+    if z == 0:
+        return mp.mpf(1) / 24
+    r = mp.sqrt(z)
+    return (mp.cos(r) - 1 + z / 2) / (z * z)
+
+
+def fit(f, n, dt):
+    """n coefficients (ascending in z) of the Chebyshev fit of f on [0, R^2],
+    rounded to the format."""
+    poly = mp.chebyfit(f, [0, R * R], n)
+    return [dt(float(c)) for c in reversed(poly)]
+
+
+def polynomial_error(cs, cc):
+    """Worst relative errors of r + r z S(z) and 1 - z/2 + z^2 C(z) with the
+    rounded coefficients against sin and cos on |r| <= R (exact arithmetic)."""
+    ws = wc = mp.mpf(0)
+    for i in range(1, 4001):
+        r = R * i / 4000
+        z = r * r
+        ps = sum(mp.mpf(float(c)) * z**k for k, c in enumerate(cs))
+        pc = sum(mp.mpf(float(c)) * z**k for k, c in enumerate(cc))
+        ws = max(ws, abs(r + r * z * ps - mp.sin(r)) / mp.sin(r))
+        wc = max(wc, abs(1 - z / 2 + z * z * pc - mp.cos(r)) / mp.cos(r))
+    return float(mp.log(ws, 2)), float(mp.log(wc, 2))
 
 
 def round_bits(x, bits):
@@ -69,7 +113,9 @@ def worst_case(dt, kmax):
 
 def main():
     out = {}
-    for name, dt, p, bits, kbits, limit in FORMATS:
+    for name, dt, p, bits, kbits, limit, n in FORMATS:
+        cs, cc = fit(s_of_z, n, dt), fit(c_of_z, n, dt)
+        err_s, err_c = polynomial_error(cs, cc)
         p1, p2, p3 = split(bits, p)
         residual = PIO2 - p1 - p2 - p3
         kmax = int(limit * 2 / float(mp.pi)) + 1
@@ -97,6 +143,9 @@ def main():
             points.append([int(np.array(v, dt).view(bits)) for v in row])
         out[name] = {
             "pi_over_2": [float(v) for v in (p1, p2, p3)],
+            "sin_coefficients": [float(c) for c in cs],
+            "cos_coefficients": [float(c) for c in cc],
+            "polynomial_error_log2": [err_s, err_c],
             "split_residual_log2": float(mp.log(abs(residual), 2)),
             "closest_to_multiple": {"k": k_worst, "x": float(x_worst), "log2_distance": float(mp.log(dist, 2))},
             "points": points,
@@ -104,6 +153,8 @@ def main():
         print(name, "P =", out[name]["pi_over_2"], "residual 2^%.1f" % out[name]["split_residual_log2"],
               "closest k =", k_worst, "2^%.1f" % out[name]["closest_to_multiple"]["log2_distance"],
               len(points), "points")
+        print("  S =", [repr(c) for c in cs], "\n  C =", [repr(c) for c in cc],
+              "\n  polynomial error 2^%.1f (sin), 2^%.1f (cos)" % (err_s, err_c))
     path = ROOT / "data" / "trig" / "sincos.json"
     path.write_text(json.dumps(out, separators=(",", ":")) + "\n")
     print("wrote", path)
