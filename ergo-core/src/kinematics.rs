@@ -469,7 +469,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     }
 
     /// World position of a point given in a link frame.
-    #[inline]
+    #[inline(always)]
     pub fn point(&self, link: LinkId, local: &Vector3<T>) -> Option<Vector3<T>> {
         let in_base = match link {
             LinkId::Base => *local,
