@@ -1,16 +1,21 @@
 //! Forward kinematics, Jacobians, centre of mass and static joint torques.
 //!
 //! One pass over the tree ([`Kinematics::update`]) computes every link pose,
-//! every joint axis and the mass moments of every subtree, all in the base
-//! frame Σ0; everything else (frames, Jacobians, CoM, CoM Jacobian, gravity
-//! and static torques) is read off that pass without revisiting the
-//! trigonometry, and turned into world axes only where it is returned.
+//! every joint axis and the mass-weighted lever arm of every subtree, all in
+//! the base frame Σ0; everything else (frames, Jacobians, CoM, CoM Jacobian,
+//! gravity and static torques) is read off that pass without revisiting the
+//! trigonometry, and turned into world axes only where it is returned. The
+//! joint angles' sines and cosines come from [`crate::trig`] (one range
+//! reduction per angle, within 1 ulp). Jacobians are written into storage
+//! the caller owns ([`Kinematics::jacobian`]), so a control cycle neither
+//! builds nor moves them.
 //!
 //! A **planar** model (every joint about ±y of Σ0, like the sagittal preset)
 //! takes a fast path: every link rotation in Σ0 is a rotation about y, so
 //! the pass composes angles and moves points in the x–z plane (4
-//! multiplications per point instead of 9, none per rotation), and its
-//! Jacobian columns skip the cross products with a general axis.
+//! multiplications per point instead of 9, none per rotation), its Jacobian
+//! columns skip the cross products with a general axis, and a wrench's
+//! joint torques form only their y component.
 //!
 //! Generalised coordinates are `q = [x0, θ0, q_h]` (kim2021 §2.2); their
 //! velocities are `[ẋ0, ω0, q̇_h]` with the base linear velocity `ẋ0` and

@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """Reference data for ergo_core::trig, computed with mpmath.
 
-Fits the polynomials that trig.rs uses (Chebyshev fits of S(z) = (sin r - r)/r^3
-and C(z) = (cos r - 1 + z/2)/z^2 in z = r^2 on |r| <= pi/4, 6 coefficients each
-for f64, 3 for f32, with the worst relative error of the resulting sin and
-cos), derives the Cody-Waite split of pi/2 (P1 and P2 with 42 significant
-bits for f64, 19 for f32; P3 rounded to the format), enumerates
-every k of the reduced range to find the format number closest to a nonzero
-multiple k pi/2 (the worst case of the reduction), and writes correctly
+For f64, fits the polynomials that trig.rs uses (Chebyshev fits of
+S(z) = (sin r - r)/r^3 and C(z) = (cos r - 1 + z/2)/z^2 in z = r^2 on
+|r| <= pi/4, 6 coefficients each, with the worst relative error of the
+resulting sin and cos), derives the Cody-Waite split of pi/2 (P1 and P2 with
+42 significant bits, P3 rounded to 53), enumerates every k of the reduced
+range to find the double closest to a nonzero multiple k pi/2 (the worst
+case of the reduction). For f64 and f32 (whose sincos is libm's), writes correctly
 rounded sin and cos (300-bit mpmath, rounded to nearest in the format) at
 arguments that test the kernel, as IEEE bit patterns [x, sin x, cos x]: a grid over the reduced range, the format
 numbers next to every multiple of pi/2 in it (three on each side for
@@ -29,10 +29,10 @@ mp.mp.prec = 300
 PIO2 = mp.pi / 2
 
 # (name, numpy type, significand bits, bits of P1 and P2, |k| bound 2^K,
-#  reduced range, coefficients of S and of C)
+#  range of the test points, coefficients of S and of C; None: libm's sincosf)
 FORMATS = [
     ("f64", np.float64, 53, 42, 10, 1024.0, 6),
-    ("f32", np.float32, 24, 19, 4, 16.0, 3),
+    ("f32", np.float32, 24, None, 4, 16.0, None),
 ]
 # The polynomials' interval: |r| <= pi/4 and a little, since k = round(x 2/pi)
 # is computed in the format.
@@ -114,20 +114,33 @@ def worst_case(dt, kmax):
 def main():
     out = {}
     for name, dt, p, bits, kbits, limit, n in FORMATS:
-        cs, cc = fit(s_of_z, n, dt), fit(c_of_z, n, dt)
-        err_s, err_c = polynomial_error(cs, cc)
-        p1, p2, p3 = split(bits, p)
-        residual = PIO2 - p1 - p2 - p3
         kmax = int(limit * 2 / float(mp.pi)) + 1
-        assert kmax < 2**kbits and bits + 1 + kbits == p
         dist, k_worst, x_worst = worst_case(dt, kmax)
+        out[name] = {"closest_to_multiple": {"k": k_worst, "x": float(x_worst), "log2_distance": float(mp.log(dist, 2))}}
+        print(name, "closest k =", k_worst, "2^%.1f" % out[name]["closest_to_multiple"]["log2_distance"])
+        if bits is not None:
+            cs, cc = fit(s_of_z, n, dt), fit(c_of_z, n, dt)
+            err_s, err_c = polynomial_error(cs, cc)
+            p1, p2, p3 = split(bits, p)
+            residual = PIO2 - p1 - p2 - p3
+            assert kmax < 2**kbits and bits + 1 + kbits == p
+            out[name].update({
+                "pi_over_2": [float(v) for v in (p1, p2, p3)],
+                "split_residual_log2": float(mp.log(abs(residual), 2)),
+                "sin_coefficients": [float(c) for c in cs],
+                "cos_coefficients": [float(c) for c in cc],
+                "polynomial_error_log2": [err_s, err_c],
+            })
+            print("  P =", out[name]["pi_over_2"], "residual 2^%.1f" % out[name]["split_residual_log2"])
+            print("  S =", [repr(float(c)) for c in cs], "\n  C =", [repr(float(c)) for c in cc],
+                  "\n  polynomial error 2^%.1f (sin), 2^%.1f (cos)" % (err_s, err_c))
         args = set()
         for x in np.linspace(-limit, limit, 2001):
             args.add(dt(x))
         for k in range(-kmax, kmax + 1):
-            n = 3 if abs(k) <= 16 else 0
-            args.update(neighbours(dt, k * PIO2, n))
-            args.update(neighbours(dt, (2 * k + 1) * mp.pi / 4, n))
+            m = 3 if abs(k) <= 16 else 0
+            args.update(neighbours(dt, k * PIO2, m))
+            args.update(neighbours(dt, (2 * k + 1) * mp.pi / 4, m))
         args.update(neighbours(dt, -x_worst, 0) + neighbours(dt, x_worst, 0))
         for e in range(-30, 0, 3):
             args.update([dt(2.0**e), dt(-(2.0**e)), dt(1.1 * 2.0**e)])
@@ -135,26 +148,14 @@ def main():
         args.add(dt(0.0))
         args = sorted(a for a in args if abs(a) <= limit)
         # Bit patterns, so that no decimal parser can move a value by an ulp.
-        bits = np.uint64 if dt is np.float64 else np.uint32
+        pattern = np.uint64 if dt is np.float64 else np.uint32
         points = []
         for a in args:
             x = mp.mpf(float(a))
             row = [a, dt(float(round_bits(mp.sin(x), p))), dt(float(round_bits(mp.cos(x), p)))]
-            points.append([int(np.array(v, dt).view(bits)) for v in row])
-        out[name] = {
-            "pi_over_2": [float(v) for v in (p1, p2, p3)],
-            "sin_coefficients": [float(c) for c in cs],
-            "cos_coefficients": [float(c) for c in cc],
-            "polynomial_error_log2": [err_s, err_c],
-            "split_residual_log2": float(mp.log(abs(residual), 2)),
-            "closest_to_multiple": {"k": k_worst, "x": float(x_worst), "log2_distance": float(mp.log(dist, 2))},
-            "points": points,
-        }
-        print(name, "P =", out[name]["pi_over_2"], "residual 2^%.1f" % out[name]["split_residual_log2"],
-              "closest k =", k_worst, "2^%.1f" % out[name]["closest_to_multiple"]["log2_distance"],
-              len(points), "points")
-        print("  S =", [repr(c) for c in cs], "\n  C =", [repr(c) for c in cc],
-              "\n  polynomial error 2^%.1f (sin), 2^%.1f (cos)" % (err_s, err_c))
+            points.append([int(np.array(v, dt).view(pattern)) for v in row])
+        out[name]["points"] = points
+        print(" ", len(points), "points")
     path = ROOT / "data" / "trig" / "sincos.json"
     path.write_text(json.dumps(out, separators=(",", ":")) + "\n")
     print("wrote", path)

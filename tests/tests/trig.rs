@@ -2,9 +2,10 @@
 //! sine and cosine (`tests/data/trig/sincos.json`, written by
 //! `tests/refgen/trig_ref.py`) at the hard arguments of the reduction, and
 //! against the host libm on a dense grid over the reduced range, in f64 and
-//! f32; libm's answer outside the range and for NaN and ±∞.
+//! in f32 (libm's `sincosf` there); libm's answer outside the range and for
+//! NaN and ±∞.
 
-use ergo_core::trig::SinCos;
+use ergo_core::trig::{REDUCED_RANGE, SinCos};
 use ergo_tests::oracle::load;
 use proptest::prelude::*;
 use serde::Deserialize;
@@ -94,13 +95,13 @@ fn within_one_ulp_of_libm_on_a_dense_grid() {
     // The joint range and beyond, densely (steps of 5e-6 rad), then the whole
     // reduced range. The host libm (glibc) is within about half an ulp.
     let near = grid(8.0, 3_200_000);
-    let far = grid(f64::REDUCED_RANGE, 2_000_001);
+    let far = grid(REDUCED_RANGE, 2_000_001);
     let (s, c) = worst64(near.chain(far), |x| x.sin_cos());
     println!("f64: worst {s} ulp (sin), {c} ulp (cos) against libm");
     assert!(s <= 1 && c <= 1, "f64: {s} ulp (sin), {c} ulp (cos)");
     // f32 against the f64 libm rounded to f32: the correctly rounded value
     // but for double rounding.
-    let xs = grid(f64::from(f32::REDUCED_RANGE), 4_000_000).map(|x| x as f32);
+    let xs = grid(16.0, 4_000_000).map(|x| x as f32);
     let (s, c) = worst32(xs, |x| {
         let (s, c) = f64::from(x).sin_cos();
         (s as f32, c as f32)
@@ -111,7 +112,7 @@ fn within_one_ulp_of_libm_on_a_dense_grid() {
 
 #[test]
 fn every_f32_near_the_quadrant_boundaries() {
-    // 20 000 consecutive f32 around each multiple of π/4 in the reduced range.
+    // 20 000 consecutive f32 around each multiple of π/4 up to 5π.
     let mut xs = Vec::new();
     for k in -20..=20 {
         let centre = (f64::from(k) * core::f64::consts::FRAC_PI_4) as f32;
@@ -124,7 +125,7 @@ fn every_f32_near_the_quadrant_boundaries() {
             x = x.next_up();
         }
     }
-    let (s, c) = worst32(xs.into_iter().filter(|x| x.abs() <= 16.0), |x| {
+    let (s, c) = worst32(xs.into_iter(), |x| {
         let (s, c) = f64::from(x).sin_cos();
         (s as f32, c as f32)
     });
@@ -134,9 +135,6 @@ fn every_f32_near_the_quadrant_boundaries() {
 #[test]
 fn libm_outside_the_reduced_range() {
     for x in [1024.5, -3.0e5, 1e22, f64::MAX, f64::MIN_POSITIVE.recip()] {
-        assert_eq!(x.sincos(), (x.sin(), x.cos()), "{x}");
-    }
-    for x in [16.5_f32, -1e5, f32::MAX] {
         assert_eq!(x.sincos(), (x.sin(), x.cos()), "{x}");
     }
     for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
