@@ -4,9 +4,8 @@
 //! every joint axis and the mass-weighted lever arm of every subtree, all in
 //! the base frame Σ0; everything else (frames, Jacobians, CoM, CoM Jacobian,
 //! gravity and static torques) is read off that pass without revisiting the
-//! trigonometry, and turned into world axes only where it is returned. The
-//! joint angles' sines and cosines come from [`crate::trig`] (one range
-//! reduction per angle, within 1 ulp). Jacobians are written into storage
+//! trigonometry, and turned into world axes only where it is returned.
+//! Jacobians are written into storage
 //! the caller owns ([`Kinematics::jacobian`]), so a control cycle neither
 //! builds nor moves them.
 //!
@@ -329,7 +328,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     fn forward_planar(&mut self, q: &SVector<T, N>) {
         let model = self.model;
         for (i, joint) in model.joints().iter().enumerate() {
-            let (s, c) = q[i].sincos();
+            let (s, c) = q[i].sin_cos();
             let s = s * self.axis[i].y;
             let ((cp, sp), op) = match joint.parent {
                 LinkId::Base => ((T::one(), T::zero()), Vector3::zeros()),
@@ -352,7 +351,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let identity = Matrix3::identity();
         let zero = Vector3::zeros();
         for (i, joint) in model.joints().iter().enumerate() {
-            let (s, c) = q[i].sincos();
+            let (s, c) = q[i].sin_cos();
             let (rotation, origin, axis) = {
                 let (rp, op) = match joint.parent {
                     LinkId::Base => (&identity, &zero),

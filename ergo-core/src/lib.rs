@@ -14,7 +14,6 @@
 //! | segment masses, lengths and CoMs from body mass, stature and sex (de Leva 1996, Drillis–Contini) | [`anthropometry`] |
 //! | kinematic trees on a floating base, and two presets (five-joint sagittal, 23-joint whole body) | [`model`], [`presets`] |
 //! | forward kinematics, Jacobians, CoM and CoM Jacobian, gravity and static torques | [`kinematics`] |
-//! | sine and cosine of a joint angle with one range reduction | [`trig`] |
 //! | SESC CoM (eq. 2) and its tool extension (eq. 4) | [`sesc`] |
 //! | SESC identification from calibration poses (eq. 3) and pose selection | [`identification`] |
 //! | CoP (eq. 1), the balancing ground reaction and its split between the feet | [`cop`] |
@@ -115,7 +114,6 @@ pub mod retarget;
 pub mod sesc;
 pub mod task;
 pub mod trajectory;
-pub mod trig;
 pub mod workspace;
 
 pub use error::{Error, Input};

@@ -2,17 +2,14 @@
 
 use nalgebra::RealField;
 
-use crate::trig::SinCos;
-
 /// A floating-point scalar: `f32` (Cortex-M4F class boards, single-precision FPU)
 /// or `f64` (host, Cortex-M7 with a double-precision FPU).
 ///
 /// Every kernel in ergo-core is generic over `Real`; literature constants are
-/// stored as `f64` and converted with [`real`]. Joint angles' sines and
-/// cosines come from [`SinCos`].
-pub trait Real: RealField + Copy + SinCos {}
+/// stored as `f64` and converted with [`real`].
+pub trait Real: RealField + Copy {}
 
-impl<T: RealField + Copy + SinCos> Real for T {}
+impl<T: RealField + Copy> Real for T {}
 
 /// Converts an `f64` constant to the kernel scalar (rounding to nearest for `f32`).
 #[inline]

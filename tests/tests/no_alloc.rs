@@ -18,7 +18,6 @@ use ergo_core::polygon::SupportPolygon;
 use ergo_core::presets::whole_body;
 use ergo_core::qp::{QpSolver, Settings as QpSettings, Status as QpStatus};
 use ergo_core::sesc::Sesc;
-use ergo_core::trig::SinCos;
 use ergo_core::workspace::{ArmRange, scan};
 use ergo_tests::alloc_count::{Counting, counted};
 use ergo_tests::subject;
@@ -168,9 +167,6 @@ fn observation_kernels_do_not_allocate() {
         load.update(&pose, &Vector3::zeros(), 6.0, 9.81, &contacts)
             .expect("hand load");
         let _ = load.solve().expect("balanced");
-        // The joint sine and cosine, also past its reduced range.
-        let _ = std::hint::black_box(0.7_f64).sincos();
-        let _ = std::hint::black_box(3.0e3_f64).sincos();
         // And the f32 path.
         let kin = Kinematics::compute(&sag, &Posture::zero()).expect("kin");
         kin.hand_jacobian(Side::Right, &mut Jacobian::zeros())
