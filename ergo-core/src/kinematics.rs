@@ -487,6 +487,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     }
 
     /// World position of the grip point of the hand on `side`.
+    #[inline(always)]
     pub fn hand(&self, side: Side) -> Result<Vector3<T>, Error> {
         let hand = self.model.hand(side)?;
         self.point(hand.link, &hand.grip)
@@ -494,6 +495,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     }
 
     /// World positions of the heel and toe points of the foot on `side`.
+    #[inline(always)]
     pub fn heel_toe(&self, side: Side) -> Result<(Vector3<T>, Vector3<T>), Error> {
         let foot = self.model.foot(side)?;
         let at = |p| self.point(foot.link, p).ok_or(Error::MissingFoot(side));
@@ -578,7 +580,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         base.fixed_view_mut::<3, 3>(0, 3)
             .copy_from(&(-arm.cross_matrix()));
         let mut joints = SMatrix::<T, 3, N>::zeros();
-        let rotation = self.base_rotation / total;
+        let rotation = self.base_rotation * (T::one() / total);
         for j in 0..N {
             let (v, _) = self.column(&rotation, j, &self.lever[j]);
             joints.set_column(j, &v);
