@@ -253,6 +253,9 @@ pub struct Kinematics<'m, T, const N: usize> {
     lever: [Vector3<T>; N],
     /// Whole-body CoM in Σ0.
     com: Vector3<T>,
+    /// `R0 C_M`: the CoM relative to `x0`, world axes (the lever of the
+    /// base columns of the CoM Jacobian and of gravity).
+    com_arm: Vector3<T>,
     /// The joint angles of the last update.
     q: SVector<T, N>,
 }
@@ -279,6 +282,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             axis: core::array::from_fn(|i| model.joints()[i].axis),
             lever: [Vector3::zeros(); N],
             com: Vector3::zeros(),
+            com_arm: Vector3::zeros(),
             q: SVector::zeros(),
         };
         kin.forward(&SVector::zeros());
@@ -320,6 +324,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             self.lever[i] = m - self.origin[i] * model.subtree_mass(i);
         }
         self.com = total / model.total_mass();
+        self.com_arm = self.base_rotation * self.com;
     }
 
     /// Every joint about ±y: each link rotation in Σ0 is `R_y(θ)`, composed
@@ -422,6 +427,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         };
         self.base_rotation = rotation * r_b.transpose();
         self.base_position = origin - self.base_rotation * o_b;
+        self.com_arm = self.base_rotation * self.com;
         Ok(())
     }
 
@@ -504,7 +510,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
 
     /// Whole-body centre of mass `C_M` (world).
     pub fn com(&self) -> Vector3<T> {
-        self.base_position + self.base_rotation * self.com
+        self.base_position + self.com_arm
     }
 
     /// Joint `j`'s Jacobian column for the lever `r` (Σ0) in the axes of
@@ -576,7 +582,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let total = self.model.total_mass();
         let mut base = SMatrix::<T, 3, 6>::zeros();
         base.fixed_view_mut::<3, 3>(0, 0).fill_with_identity();
-        let arm = self.base_rotation * self.com;
+        let arm = self.com_arm;
         base.fixed_view_mut::<3, 3>(0, 3)
             .copy_from(&(-arm.cross_matrix()));
         let mut joints = SMatrix::<T, 3, N>::zeros();
@@ -595,7 +601,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let weight = Vector3::z() * (self.model.total_mass() * env.gravity());
         let mut g = GeneralizedForce::zero();
         g.base.fixed_rows_mut::<3>(0).copy_from(&weight);
-        let arm = self.base_rotation * self.com;
+        let arm = self.com_arm;
         g.base.fixed_rows_mut::<3>(3).copy_from(&arm.cross(&weight));
         // Joint j: g times the world z of R0 (a_j × (S_j − M_j o_j)).
         let scaled = self.base_rotation * env.gravity();
