@@ -1,13 +1,13 @@
 //! Forward kinematics, Jacobians, centre of mass and static joint torques.
 //!
 //! One pass over the tree ([`Kinematics::update`]) computes every link pose,
-//! every joint axis and the mass-weighted lever arm of every subtree, all in
-//! the base frame Σ0; everything else (frames, Jacobians, CoM, CoM Jacobian,
-//! gravity and static torques) is read off that pass without revisiting the
+//! every joint axis and the mass moments of every subtree, all in the base
+//! frame Σ0; everything else (frames, Jacobians, CoM, CoM Jacobian, gravity
+//! and static torques) is read off that pass without revisiting the
 //! trigonometry, and turned into world axes only where it is returned.
-//! Jacobians are written into storage
-//! the caller owns ([`Kinematics::jacobian`]), so a control cycle neither
-//! builds nor moves them.
+//! Jacobians are written into storage the caller owns
+//! ([`Kinematics::jacobian`]), so a control cycle neither builds nor moves
+//! them.
 //!
 //! A **planar** model (every joint about ±y of Σ0, like the sagittal preset)
 //! takes a fast path: every link rotation in Σ0 is a rotation about y, so
@@ -246,11 +246,8 @@ pub struct Kinematics<'m, T, const N: usize> {
     origin: [Vector3<T>; N],
     /// Joint axes in Σ0.
     axis: [Vector3<T>; N],
-    /// `S_j − M_j o_j` in Σ0: the mass-weighted lever arm about joint j of
-    /// the subtree it moves (mass `M_j`, mass moment `S_j = Σ m_k c_k`).
-    /// The forward pass keeps each link's own `m_i c_i` here until it has
-    /// summed the subtrees.
-    lever: [Vector3<T>; N],
+    /// Σ m_k c_k over the subtree moved by each joint, in Σ0.
+    moment: [Vector3<T>; N],
     /// Whole-body CoM in Σ0.
     com: Vector3<T>,
     /// `R0 C_M`: the CoM relative to `x0`, world axes (the lever of the
@@ -280,7 +277,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             origin: [Vector3::zeros(); N],
             // The zero posture's axes; on a planar model they never change.
             axis: core::array::from_fn(|i| model.joints()[i].axis),
-            lever: [Vector3::zeros(); N],
+            moment: [Vector3::zeros(); N],
             com: Vector3::zeros(),
             com_arm: Vector3::zeros(),
             q: SVector::zeros(),
@@ -316,12 +313,11 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let base = model.base();
         let mut total = base.com * base.mass;
         for i in (0..N).rev() {
-            let m = self.lever[i];
+            let m = self.moment[i];
             match model.joints()[i].parent {
-                LinkId::Joint(p) => self.lever[p] += m,
+                LinkId::Joint(p) => self.moment[p] += m,
                 LinkId::Base => total += m,
             }
-            self.lever[i] = m - self.origin[i] * model.subtree_mass(i);
         }
         self.com = total / model.total_mass();
         self.com_arm = self.base_rotation * self.com;
@@ -345,7 +341,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             let (ci, si) = (cp * c - sp * s, sp * c + cp * s);
             let origin = op + rotate_y(cp, sp, &joint.origin);
             let link = &model.links()[i];
-            self.lever[i] = (origin + rotate_y(ci, si, &link.com)) * link.mass;
+            self.moment[i] = (origin + rotate_y(ci, si, &link.com)) * link.mass;
             self.rotation[i] = rotation_y(ci, si);
             self.origin[i] = origin;
         }
@@ -377,7 +373,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
                 }
             };
             let link = &model.links()[i];
-            self.lever[i] = (origin + rotation * link.com) * link.mass;
+            self.moment[i] = (origin + rotation * link.com) * link.mass;
             self.rotation[i] = rotation;
             self.origin[i] = origin;
             self.axis[i] = axis;
@@ -528,6 +524,12 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         }
     }
 
+    /// `S_j − M_j o_j` in Σ0: the mass-weighted lever arm of the subtree
+    /// moved by joint `j` about the joint.
+    fn subtree_lever(&self, j: usize) -> Vector3<T> {
+        self.moment[j] - self.origin[j] * self.model.subtree_mass(j)
+    }
+
     /// Joint `j`'s torque `a_j · (m + r × f)` for the wrench `(f, m)` at
     /// the lever `r`, all in Σ0; on a planar model `a_j = ±e_y`, so only
     /// the y component is formed.
@@ -588,7 +590,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let mut joints = SMatrix::<T, 3, N>::zeros();
         let rotation = self.base_rotation * (T::one() / total);
         for j in 0..N {
-            let (v, _) = self.column(&rotation, j, &self.lever[j]);
+            let (v, _) = self.column(&rotation, j, &self.subtree_lever(j));
             joints.set_column(j, &v);
         }
         ComJacobian { base, joints }
@@ -606,7 +608,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         // Joint j: g times the world z of R0 (a_j × (S_j − M_j o_j)).
         let scaled = self.base_rotation * env.gravity();
         for j in 0..N {
-            g.joints[j] = self.column(&scaled, j, &self.lever[j]).0.z;
+            g.joints[j] = self.column(&scaled, j, &self.subtree_lever(j)).0.z;
         }
         g
     }
