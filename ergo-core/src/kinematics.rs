@@ -5,12 +5,16 @@
 //! frame Σ0; everything else (frames, Jacobians, CoM, CoM Jacobian, gravity
 //! and static torques) is read off that pass without revisiting the
 //! trigonometry, and turned into world axes only where it is returned.
+//! Jacobians are written into storage the caller owns
+//! ([`Kinematics::jacobian`]), so a control cycle neither builds nor moves
+//! them.
 //!
 //! A **planar** model (every joint about ±y of Σ0, like the sagittal preset)
 //! takes a fast path: every link rotation in Σ0 is a rotation about y, so
 //! the pass composes angles and moves points in the x–z plane (4
-//! multiplications per point instead of 9, none per rotation), and its
-//! Jacobian columns skip the cross products with a general axis.
+//! multiplications per point instead of 9, none per rotation), its Jacobian
+//! columns skip the cross products with a general axis, and a wrench's
+//! joint torques form only their y component.
 //!
 //! Generalised coordinates are `q = [x0, θ0, q_h]` (kim2021 §2.2); their
 //! velocities are `[ẋ0, ω0, q̇_h]` with the base linear velocity `ẋ0` and
@@ -22,14 +26,15 @@
 //! ```
 //! use ergo_core::anthropometry::{Anthropometry, Sex};
 //! use ergo_core::environment::Environment;
-//! use ergo_core::kinematics::{Kinematics, Posture};
+//! use ergo_core::kinematics::{Jacobian, Kinematics, Posture};
 //! use ergo_core::model::Side;
 //! use ergo_core::presets::whole_body;
 //!
 //! let a = Anthropometry::<f32>::de_leva(Sex::Female, 62.0, 1.65)?;
 //! let model = whole_body::model(&a)?;
 //! let kin = Kinematics::compute(&model, &Posture::zero())?;
-//! let j = kin.hand_jacobian(Side::Left)?; // 6 × (6 + 23), world-aligned
+//! let mut j = Jacobian::zeros();
+//! kin.hand_jacobian(Side::Left, &mut j)?; // 6 × (6 + 23), world-aligned
 //! assert_eq!(j.joints.ncols(), 23);
 //! // In the symmetric neutral pose gravity does not bend the lumbar joint.
 //! let g = kin.gravity(&Environment::default());
@@ -198,12 +203,23 @@ impl<T: Real, const N: usize> GeneralizedForce<T, N> {
 }
 
 /// A geometric Jacobian of a point: rows `vx vy vz ωx ωy ωz`, world-aligned.
+/// [`Kinematics::jacobian`] fills it in place.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Jacobian<T, const N: usize> {
     /// Columns for the base velocity `[ẋ0, ω0]`.
     pub base: Matrix6<T>,
     /// Columns for the joint velocities `q̇_h`.
     pub joints: SMatrix<T, 6, N>,
+}
+
+impl<T: Real, const N: usize> Jacobian<T, N> {
+    /// All zero: storage for [`Kinematics::jacobian`].
+    pub fn zeros() -> Self {
+        Self {
+            base: Matrix6::zeros(),
+            joints: SMatrix::zeros(),
+        }
+    }
 }
 
 /// The Jacobian of the whole-body centre of mass (3 rows).
@@ -234,6 +250,9 @@ pub struct Kinematics<'m, T, const N: usize> {
     moment: [Vector3<T>; N],
     /// Whole-body CoM in Σ0.
     com: Vector3<T>,
+    /// `R0 C_M`: the CoM relative to `x0`, world axes (the lever of the
+    /// base columns of the CoM Jacobian and of gravity).
+    com_arm: Vector3<T>,
     /// The joint angles of the last update.
     q: SVector<T, N>,
 }
@@ -260,6 +279,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             axis: core::array::from_fn(|i| model.joints()[i].axis),
             moment: [Vector3::zeros(); N],
             com: Vector3::zeros(),
+            com_arm: Vector3::zeros(),
             q: SVector::zeros(),
         };
         kin.forward(&SVector::zeros());
@@ -300,6 +320,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             }
         }
         self.com = total / model.total_mass();
+        self.com_arm = self.base_rotation * self.com;
     }
 
     /// Every joint about ±y: each link rotation in Σ0 is `R_y(θ)`, composed
@@ -402,6 +423,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         };
         self.base_rotation = rotation * r_b.transpose();
         self.base_position = origin - self.base_rotation * o_b;
+        self.com_arm = self.base_rotation * self.com;
         Ok(())
     }
 
@@ -453,7 +475,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     }
 
     /// World position of a point given in a link frame.
-    #[inline]
+    #[inline(always)]
     pub fn point(&self, link: LinkId, local: &Vector3<T>) -> Option<Vector3<T>> {
         let in_base = match link {
             LinkId::Base => *local,
@@ -467,6 +489,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     }
 
     /// World position of the grip point of the hand on `side`.
+    #[inline(always)]
     pub fn hand(&self, side: Side) -> Result<Vector3<T>, Error> {
         let hand = self.model.hand(side)?;
         self.point(hand.link, &hand.grip)
@@ -474,6 +497,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     }
 
     /// World positions of the heel and toe points of the foot on `side`.
+    #[inline(always)]
     pub fn heel_toe(&self, side: Side) -> Result<(Vector3<T>, Vector3<T>), Error> {
         let foot = self.model.foot(side)?;
         let at = |p| self.point(foot.link, p).ok_or(Error::MissingFoot(side));
@@ -482,7 +506,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
 
     /// Whole-body centre of mass `C_M` (world).
     pub fn com(&self) -> Vector3<T> {
-        self.base_position + self.base_rotation * self.com
+        self.base_position + self.com_arm
     }
 
     /// Joint `j`'s Jacobian column for the lever `r` (Σ0) in the axes of
@@ -500,39 +524,56 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         }
     }
 
-    /// The geometric Jacobian of the world point `p` moving with `link`.
-    ///
-    /// Column of joint `j` on the link's chain: `[a_j × (p − o_j); a_j]`;
-    /// base block `[[I, −[p − x0]×], [0, I]]`.
-    #[inline]
-    pub fn jacobian(&self, link: LinkId, p: &Vector3<T>) -> Option<Jacobian<T, N>> {
-        if let LinkId::Joint(i) = link {
-            self.rotation.get(i)?;
-        }
-        let mut base = Matrix6::identity();
-        base.fixed_view_mut::<3, 3>(0, 3)
-            .copy_from(&(-(p - self.base_position).cross_matrix()));
-        let mut joints = SMatrix::<T, 6, N>::zeros();
-        let p0 = self.point_to_base(p);
-        for j in self.model.chain(link) {
-            let (v, a) = self.column(&self.base_rotation, j, &(p0 - self.origin[j]));
-            joints.fixed_view_mut::<3, 1>(0, j).copy_from(&v);
-            joints.fixed_view_mut::<3, 1>(3, j).copy_from(&a);
-        }
-        Some(Jacobian { base, joints })
-    }
-
-    /// The Jacobian of the grip point of the hand on `side`.
-    pub fn hand_jacobian(&self, side: Side) -> Result<Jacobian<T, N>, Error> {
-        let link = self.model.hand(side)?.link;
-        let p = self.hand(side)?;
-        self.jacobian(link, &p).ok_or(Error::MissingHand(side))
-    }
-
     /// `S_j − M_j o_j` in Σ0: the mass-weighted lever arm of the subtree
     /// moved by joint `j` about the joint.
     fn subtree_lever(&self, j: usize) -> Vector3<T> {
         self.moment[j] - self.origin[j] * self.model.subtree_mass(j)
+    }
+
+    /// Joint `j`'s torque `a_j · (m + r × f)` for the wrench `(f, m)` at
+    /// the lever `r`, all in Σ0; on a planar model `a_j = ±e_y`, so only
+    /// the y component is formed.
+    #[inline(always)]
+    fn torque(&self, j: usize, r: &Vector3<T>, f: &Vector3<T>, m: &Vector3<T>) -> T {
+        if self.model.is_planar() {
+            self.axis[j].y * (m.y + r.z * f.x - r.x * f.z)
+        } else {
+            self.axis[j].dot(&(m + r.cross(f)))
+        }
+    }
+
+    /// The geometric Jacobian of the world point `p` moving with `link`,
+    /// written into `out` (caller-owned, so that a control cycle neither
+    /// builds nor moves the 6×(6+N) matrix; every entry is overwritten).
+    ///
+    /// Column of joint `j` on the link's chain: `[a_j × (p − o_j); a_j]`,
+    /// zero off the chain; base block `[[I, −[p − x0]×], [0, I]]`. `None`
+    /// (and `out` unchanged) if the model has no such link.
+    #[inline]
+    pub fn jacobian(&self, link: LinkId, p: &Vector3<T>, out: &mut Jacobian<T, N>) -> Option<()> {
+        if let LinkId::Joint(i) = link {
+            self.rotation.get(i)?;
+        }
+        out.base = Matrix6::identity();
+        out.base
+            .fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&(-(p - self.base_position).cross_matrix()));
+        out.joints = SMatrix::zeros();
+        let p0 = self.point_to_base(p);
+        for j in self.model.chain(link) {
+            let (v, a) = self.column(&self.base_rotation, j, &(p0 - self.origin[j]));
+            out.joints.fixed_view_mut::<3, 1>(0, j).copy_from(&v);
+            out.joints.fixed_view_mut::<3, 1>(3, j).copy_from(&a);
+        }
+        Some(())
+    }
+
+    /// The Jacobian of the grip point of the hand on `side`, written into
+    /// `out` as by [`Kinematics::jacobian`].
+    pub fn hand_jacobian(&self, side: Side, out: &mut Jacobian<T, N>) -> Result<(), Error> {
+        let link = self.model.hand(side)?.link;
+        let p = self.hand(side)?;
+        self.jacobian(link, &p, out).ok_or(Error::MissingHand(side))
     }
 
     /// The Jacobian of the whole-body CoM.
@@ -543,11 +584,11 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let total = self.model.total_mass();
         let mut base = SMatrix::<T, 3, 6>::zeros();
         base.fixed_view_mut::<3, 3>(0, 0).fill_with_identity();
-        let arm = self.base_rotation * self.com;
+        let arm = self.com_arm;
         base.fixed_view_mut::<3, 3>(0, 3)
             .copy_from(&(-arm.cross_matrix()));
         let mut joints = SMatrix::<T, 3, N>::zeros();
-        let rotation = self.base_rotation / total;
+        let rotation = self.base_rotation * (T::one() / total);
         for j in 0..N {
             let (v, _) = self.column(&rotation, j, &self.subtree_lever(j));
             joints.set_column(j, &v);
@@ -562,7 +603,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
         let weight = Vector3::z() * (self.model.total_mass() * env.gravity());
         let mut g = GeneralizedForce::zero();
         g.base.fixed_rows_mut::<3>(0).copy_from(&weight);
-        let arm = self.base_rotation * self.com;
+        let arm = self.com_arm;
         g.base.fixed_rows_mut::<3>(3).copy_from(&arm.cross(&weight));
         // Joint j: g times the world z of R0 (a_j × (S_j − M_j o_j)).
         let scaled = self.base_rotation * env.gravity();
@@ -598,7 +639,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             self.point_to_base(p),
         );
         for j in self.model.chain(link) {
-            out.joints[j] += self.axis[j].dot(&(m0 + (p0 - self.origin[j]).cross(&f0)));
+            out.joints[j] += self.torque(j, &(p0 - self.origin[j]), &f0, &m0);
         }
         Some(())
     }
