@@ -202,7 +202,8 @@ pub enum Status {
     /// Not solved yet.
     #[default]
     Unsolved,
-    /// Optimal to the tolerances; the primal residual is checked at the end.
+    /// Optimal to the tolerances (after proximal iterations, the final primal
+    /// residual is checked too).
     Solved,
     /// No point satisfies the constraints; see [`QpSolver::infeasible_set`].
     Infeasible,
@@ -781,12 +782,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             last_step = step;
         }
         info.working_set = self.len;
-        let scale = self.finish(&mut info);
-        // A proximal iteration that stalls on rounding must not report
-        // `Solved` for a point that misses its constraints: the working
-        // set's own checks allow `1e3 · primal_tolerance`, relative.
-        let tolerance = self.settings.primal_tolerance * real(1e3) * scale;
-        if status == Status::Solved && info.primal_residual > tolerance {
+        self.finish(&mut info);
+        if status == Status::Solved && self.eps > T::zero() && !self.within_tolerance(&info) {
             status = Status::NumericalError;
         }
         info.status = status;
@@ -1013,9 +1010,19 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         worst.map(|w| (w.0, w.1))
     }
 
-    /// Residuals and objective of `x` on the original problem; returns the
-    /// scale `1 + max(‖x‖∞, ‖A x‖∞)` of the primal residual.
-    fn finish(&self, info: &mut Info<T>) -> T {
+    /// Whether the primal residual is within `1e3 · primal_tolerance ·
+    /// (1 + max(‖x‖∞, ‖A x‖∞))`, the working set's own allowance. A strictly
+    /// convex solve ends only when every constraint meets the tolerance; a
+    /// proximal iteration can stop on a stall, and must not then report
+    /// `Solved` for a point that misses its constraints (seen in f32 on an
+    /// infeasible subproblem: a residual of 8.67).
+    fn within_tolerance(&self, info: &Info<T>) -> bool {
+        let scale = T::one() + self.x.amax().max(columns_times(&self.a, &self.x).amax());
+        info.primal_residual <= self.settings.primal_tolerance * real(1e3) * scale
+    }
+
+    /// Residuals and objective of `x` on the original problem.
+    fn finish(&self, info: &mut Info<T>) {
         let x = &self.x;
         let mut primal = T::zero();
         for i in 0..N {
@@ -1038,7 +1045,6 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         info.primal_residual = primal;
         info.dual_residual = g.amax();
         info.objective = (x.dot(&hx) * real(0.5)) + self.f.dot(x);
-        T::one() + x.amax().max(ax.amax())
     }
 }
 
