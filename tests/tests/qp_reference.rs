@@ -2,7 +2,7 @@
 //! written by `tests/refgen/qp_ref.py`): random problems and the hand-load
 //! QP of vanderspaa2020 eq. 1; plus warm starts and infeasibility.
 
-use ergo_core::handload::{Contact, HandLoad, HandLoad4, HandLoadError};
+use ergo_core::handload::{Contact, ContactForce, HandLoad, HandLoad4, HandLoadError};
 use ergo_core::qp::{Constraint, QpSolver, Settings, Status};
 use ergo_tests::oracle::load;
 use ergo_tests::random_qp::{Rng, generate};
@@ -99,7 +99,12 @@ fn pose(case: &HandLoadCase) -> Isometry3<f64> {
     )
 }
 
-fn check_hand_load(x: Vec<f64>, case: &HandLoadCase) {
+/// Checks the forces of a solve against both references.
+fn check_forces(forces: &[ContactForce<f64>], case: &HandLoadCase) {
+    let x: Vec<f64> = forces
+        .iter()
+        .flat_map(|f| [f.normal, f.tangential[0], f.tangential[1]])
+        .collect();
     for (name, want) in [("DAQP", &case.daqp), ("quadprog", &case.quadprog)] {
         close(
             &format!("{} vs {name}", case.name),
@@ -122,11 +127,7 @@ fn check_case<const K: usize, const N: usize, const M: usize>(case: &HandLoadCas
     )
     .expect("problem");
     let forces = p.solve().expect("balanced");
-    let x = forces
-        .iter()
-        .flat_map(|f| [f.normal, f.tangential[0], f.tangential[1]])
-        .collect();
-    check_hand_load(x, case);
+    check_forces(&forces, case);
     let total = forces.iter().fold(Vector3::zeros(), |s, f| s + f.force);
     assert!((total - Vector3::z() * case.mass * case.gravity).norm() < 1e-9);
     // The same problem rebuilt in place over a solved lighter one, warm.
@@ -148,19 +149,11 @@ fn check_case<const K: usize, const N: usize, const M: usize>(case: &HandLoadCas
     )
     .expect("problem");
     let forces = q.solve().expect("balanced");
-    let x = forces
-        .iter()
-        .flat_map(|f| [f.normal, f.tangential[0], f.tangential[1]])
-        .collect();
-    check_hand_load(x, case);
+    check_forces(&forces, case);
     // And cold in the same workspace.
     q.reset();
     let forces = q.solve().expect("balanced");
-    let x = forces
-        .iter()
-        .flat_map(|f| [f.normal, f.tangential[0], f.tangential[1]])
-        .collect();
-    check_hand_load(x, case);
+    check_forces(&forces, case);
 }
 
 #[test]
