@@ -422,16 +422,22 @@ pub mod fuzz {
     use ergo_core::qp::{QpSolver, Settings, Status};
     use nalgebra::{SMatrix, SVector};
 
-    /// Decodes a QP with 4 variables and 3 rows from little-endian f64s
-    /// (missing bytes are zero; `H` is symmetrised), solves it, warm-solves a
-    /// perturbed linear term, and checks that a status is always set.
-    pub fn qp(data: &[u8]) {
+    /// `data` as little-endian f64s, one per call, zero once it runs out
+    /// (a short last chunk is zero-padded).
+    fn floats(data: &[u8]) -> impl FnMut() -> f64 + '_ {
         let mut values = data.chunks(8).map(|c| {
             let mut b = [0u8; 8];
             b[..c.len()].copy_from_slice(c);
             f64::from_le_bytes(b)
         });
-        let mut next = || values.next().unwrap_or(0.0);
+        move || values.next().unwrap_or(0.0)
+    }
+
+    /// Decodes a QP with 4 variables and 3 rows from little-endian f64s
+    /// (missing bytes are zero; `H` is symmetrised), solves it, warm-solves a
+    /// perturbed linear term, and checks that a status is always set.
+    pub fn qp(data: &[u8]) {
+        let mut next = floats(data);
         let h = SMatrix::<f64, 4, 4>::from_fn(|_, _| next());
         let h = (h + h.transpose()) * 0.5;
         let f = SVector::<f64, 4>::from_fn(|_, _| next());
@@ -461,12 +467,7 @@ pub mod fuzz {
         use ergo_core::trajectory::PoseTrajectory;
         use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
-        let mut values = data.chunks(8).map(|c| {
-            let mut b = [0u8; 8];
-            b[..c.len()].copy_from_slice(c);
-            f64::from_le_bytes(b)
-        });
-        let mut next = || values.next().unwrap_or(0.0);
+        let mut next = floats(data);
         let j = SMatrix::<f64, 6, 7>::from_fn(|_, _| next());
         let m = SMatrix::<f64, 7, 7>::from_fn(|_, _| next());
         let mut pose = || {
@@ -517,12 +518,7 @@ pub mod fuzz {
         use ergo_core::task::{GripState, Inputs, Poses, RobotLink, Target, Task, TaskSettings};
         use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
-        let mut values = data.chunks(8).map(|c| {
-            let mut b = [0u8; 8];
-            b[..c.len()].copy_from_slice(c);
-            f64::from_le_bytes(b)
-        });
-        let mut next = || values.next().unwrap_or(0.0);
+        let mut next = floats(data);
         let mut pose = || {
             let t = Translation3::new(next(), next(), next());
             let q = Quaternion::new(next(), next(), next(), next());

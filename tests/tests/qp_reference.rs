@@ -118,27 +118,22 @@ fn check_forces(forces: &[ContactForce<f64>], case: &HandLoadCase) {
 /// Solves a case with `K` contacts; checks it against both references and
 /// the balance of the weight.
 fn check_case<const K: usize, const N: usize, const M: usize>(case: &HandLoadCase) {
-    let mut p = HandLoad::<f64, K, N, M>::new(
-        &pose(case),
-        &Vector3::from(case.com),
-        case.mass,
-        case.gravity,
-        &contacts::<K>(case),
-    )
-    .expect("problem");
-    let forces = p.solve().expect("balanced");
+    let build = |mass: f64| {
+        HandLoad::<f64, K, N, M>::new(
+            &pose(case),
+            &Vector3::from(case.com),
+            mass,
+            case.gravity,
+            &contacts::<K>(case),
+        )
+        .expect("problem")
+    };
+    let forces = build(case.mass).solve().expect("balanced");
     check_forces(&forces, case);
     let total = forces.iter().fold(Vector3::zeros(), |s, f| s + f.force);
     assert!((total - Vector3::z() * case.mass * case.gravity).norm() < 1e-9);
     // The same problem rebuilt in place over a solved lighter one, warm.
-    let mut q = HandLoad::<f64, K, N, M>::new(
-        &pose(case),
-        &Vector3::from(case.com),
-        0.5 * case.mass,
-        case.gravity,
-        &contacts::<K>(case),
-    )
-    .expect("problem");
+    let mut q = build(0.5 * case.mass);
     q.solve().expect("balanced");
     q.update(
         &pose(case),

@@ -98,30 +98,27 @@ pub fn hand_load_4<T: Real>() -> T {
     p.solve().expect("balanced")[0].normal
 }
 
-/// The same at 8 contacts.
-pub fn hand_load_8<T: Real>() -> T {
-    let mut p = HandLoad8::new(
+/// The 8-contact problem of a box of `mass` kg.
+fn hand_load_8_of<T: Real>(mass: f64) -> HandLoad8<T> {
+    HandLoad8::new(
         &pose(),
         &Vector3::zeros(),
-        real(10.0),
+        real(mass),
         real(9.81),
         &contacts::<T>(),
     )
-    .expect("problem");
-    p.solve().expect("balanced")[0].normal
+    .expect("problem")
+}
+
+/// The same at 8 contacts.
+pub fn hand_load_8<T: Real>() -> T {
+    hand_load_8_of::<T>(10.0).solve().expect("balanced")[0].normal
 }
 
 /// The 8-contact hand load built once, for a 5 kg box (the workspace that
 /// [`hand_load_8_update`] rebuilds in place).
 pub fn hand_load_8_workspace<T: Real>() -> HandLoad8<T> {
-    let mut p = HandLoad8::new(
-        &pose(),
-        &Vector3::zeros(),
-        real(5.0),
-        real(9.81),
-        &contacts::<T>(),
-    )
-    .expect("problem");
+    let mut p = hand_load_8_of(5.0);
     p.solve().expect("balanced");
     p
 }
