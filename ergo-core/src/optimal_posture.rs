@@ -1264,9 +1264,11 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
             qp_iterations += self.qp.info().iterations;
             // At an infeasible iterate the subproblem may be infeasible, and
             // in f32 the dual active-set QP does not always detect it: it
-            // cycles, or ends "solved" far outside the trust box. There a
-            // step is used only if the QP met its constraints; otherwise the
-            // iterate is restored first.
+            // cycles to its cap, or its proximal iterations stall far outside
+            // the trust box (which it reports as `NumericalError`). There a
+            // step is used only if the QP met its constraints to the
+            // optimiser's feasibility tolerance; otherwise the iterate is
+            // restored first.
             let met = feasible || self.qp.info().primal_residual <= s.feasibility_tolerance;
             let d = match solved {
                 qp::Status::Solved if met => *self.qp.solution(),
