@@ -93,7 +93,10 @@ impl Scenario {
     }
 
     /// The standard subject on a compressed script (retargeting delay 1 s),
-    /// for the integration test.
+    /// for the integration test. After the push at 26 s the part takes
+    /// about 7.6 s back to its place (measured: 26.3 → 33.9 s) and the hand
+    /// then opens; the end at 38 s leaves some 4 s of margin (with the end
+    /// at 34 s, a CI run stopped with the hand still opening).
     pub fn short() -> Self {
         let mut s = Self::standard();
         s.timeline = Timeline {
@@ -101,7 +104,7 @@ impl Scenario {
             switch_hands: 14.0,
             step: 19.0,
             push: 26.0,
-            end: 34.0,
+            end: 38.0,
         };
         s.delay = 1.0;
         s

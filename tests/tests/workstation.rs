@@ -4,7 +4,7 @@
 //! safety limits, and injected faults (a stalled suit, an FRI quality drop)
 //! end in the documented safe behaviour.
 //!
-//! Each run plays its script in real time (34 s); the runs take turns.
+//! Each run plays its script in real time (38 s); the runs take turns.
 
 use std::sync::Mutex;
 
@@ -89,7 +89,13 @@ fn the_whole_cycle_reduces_the_overloading() {
         );
     }
     let last = o.transitions.last().expect("transitions");
-    assert_eq!(last.to.phase, Phase::Homing, "ends at home");
+    assert_eq!(
+        last.to.phase,
+        Phase::Homing,
+        "ends at home: {:?}\nlinks: {:?}",
+        o.transitions,
+        o.links
+    );
     assert!(!reached(&o, Phase::Stopped));
     let (before, after, capacity) = first_handover(&o).expect("settled at the optimum");
     let (b, a) = (before.abs().sum(), after.abs().sum());
