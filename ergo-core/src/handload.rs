@@ -122,12 +122,14 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> HandLoad<T, K, N, 
         contacts: &[Contact<T>; K],
     ) -> Result<Self, HandLoadError> {
         let p = Problem::build(pose, com, mass, g, contacts)?;
+        let mut a = SMatrix::zeros();
+        p.write_rows(contacts, &mut a);
         let solver = QpSolver::new(
             &hessian(),
             &SVector::zeros(),
             &p.lower,
             &p.upper,
-            &p.a,
+            &a,
             &p.row_lower,
             &p.row_upper,
             Settings::default(),
@@ -171,9 +173,10 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> HandLoad<T, K, N, 
         contacts: &[Contact<T>; K],
     ) -> Result<(), HandLoadError> {
         let p = Problem::build(pose, com, mass, g, contacts)?;
-        // The objective (1) never changes: only the rows move.
+        // The objective (1) never changes: only the rows move, rewritten in
+        // the solver's own `A` (the entries outside the pattern stay zero).
         self.solver
-            .update_rows(&p.a)
+            .edit_rows(|a| p.write_rows(contacts, a))
             .and_then(|()| {
                 self.solver.update_linear(
                     &SVector::zeros(),
@@ -219,10 +222,11 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> HandLoad<T, K, N, 
     }
 }
 
-/// The data of (1): contact bases, rows of (1b–1d), bounds of (1a).
+/// The data of (1): contact bases and their moments (the columns of
+/// 1c, 1d), bounds of (1a) and (1b–1d).
 struct Problem<T, const K: usize, const N: usize, const M: usize> {
     bases: [[Vector3<T>; 3]; K],
-    a: SMatrix<T, M, N>,
+    moments: [[Vector3<T>; 3]; K],
     lower: SVector<T, N>,
     upper: SVector<T, N>,
     row_lower: SVector<T, M>,
@@ -230,9 +234,9 @@ struct Problem<T, const K: usize, const N: usize, const M: usize> {
 }
 
 impl<T: Real, const K: usize, const N: usize, const M: usize> Problem<T, K, N, M> {
-    /// Validates the data and assembles (1). Always inlined: the problem is
-    /// then assembled in the caller's frame, not returned by copy.
-    #[inline(always)]
+    /// Validates the data and computes (1), except the rows themselves
+    /// ([`Problem::write_rows`]); every entry they take is checked finite,
+    /// so that writing them cannot fail.
     fn build(
         pose: &Isometry3<T>,
         com: &Vector3<T>,
@@ -249,12 +253,11 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> Problem<T, K, N, M
         }
         let c = pose * nalgebra::Point3::from(*com);
         let mut bases = [[Vector3::zeros(); 3]; K];
-        let mut a = SMatrix::<T, M, N>::zeros();
+        let mut moments = [[Vector3::zeros(); 3]; K];
         let mut lower = SVector::<T, N>::repeat(-(T::one() / T::zero()));
         let mut upper = SVector::<T, N>::repeat(T::one() / T::zero());
         let mut row_lower = SVector::<T, M>::repeat(-(T::one() / T::zero()));
         let mut row_upper = SVector::<T, M>::zeros();
-        let sqrt2: T = real(core::f64::consts::SQRT_2);
         for (i, contact) in contacts.iter().enumerate() {
             let finite = contact
                 .point
@@ -272,26 +275,13 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> Problem<T, K, N, M
             let n = pose.rotation * (contact.normal / norm);
             let (t1, t2) = tangents(&n);
             bases[i] = [n, t1, t2];
-            let p = pose * nalgebra::Point3::from(contact.point);
-            let arm = p - c;
-            for (k, dir) in bases[i].iter().enumerate() {
-                let col = 3 * i + k;
-                let moment = arm.cross(dir);
-                for r in 0..3 {
-                    a[(r, col)] = dir[r];
-                    a[(3 + r, col)] = moment[r];
-                }
+            let arm = pose * nalgebra::Point3::from(contact.point) - c;
+            moments[i] = bases[i].map(|dir| arm.cross(&dir));
+            if !moments[i].iter().all(|m| m.iter().all(|x| x.is_finite())) {
+                return Err(HandLoadError::BadContact(i));
             }
             lower[3 * i] = -contact.max_pull;
             upper[3 * i] = contact.max_push;
-            // |F_Tk| ≤ μ F_N / √2:  ±√2 F_Tk − μ F_N ≤ 0.
-            for k in 0..2 {
-                for (j, sign) in [T::one(), -T::one()].into_iter().enumerate() {
-                    let row = 6 + 4 * i + 2 * k + j;
-                    a[(row, 3 * i)] = -contact.friction;
-                    a[(row, 3 * i + 1 + k)] = sign * sqrt2;
-                }
-            }
         }
         let weight = mass * g;
         for r in 0..6 {
@@ -300,12 +290,39 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> Problem<T, K, N, M
         }
         Ok(Self {
             bases,
-            a,
+            moments,
             lower,
             upper,
             row_lower,
             row_upper,
         })
+    }
+}
+
+impl<T: Real, const K: usize, const N: usize, const M: usize> Problem<T, K, N, M> {
+    /// Writes the rows of (1b–1d) into `a`: the balance rows (1c, 1d) in
+    /// every column, and in each friction row its two entries,
+    /// `±√2 F_Tk − μ F_N ≤ 0` for `|F_Tk| ≤ μ F_N / √2`. Every other entry
+    /// of `a` is zero and stays untouched.
+    fn write_rows(&self, contacts: &[Contact<T>; K], a: &mut SMatrix<T, M, N>) {
+        let sqrt2: T = real(core::f64::consts::SQRT_2);
+        for (i, contact) in contacts.iter().enumerate() {
+            for k in 0..3 {
+                let (dir, moment) = (self.bases[i][k], self.moments[i][k]);
+                let mut column = a.column_mut(3 * i + k);
+                for r in 0..3 {
+                    column[r] = dir[r];
+                    column[3 + r] = moment[r];
+                }
+            }
+            for k in 0..2 {
+                for (j, sign) in [T::one(), -T::one()].into_iter().enumerate() {
+                    let row = 6 + 4 * i + 2 * k + j;
+                    a[(row, 3 * i)] = -contact.friction;
+                    a[(row, 3 * i + 1 + k)] = sign * sqrt2;
+                }
+            }
+        }
     }
 }
 

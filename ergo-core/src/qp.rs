@@ -49,7 +49,8 @@
 //! columns.
 //!
 //! Updates: [`QpSolver::update_linear`] (new `f` and bounds, factors kept),
-//! [`QpSolver::update_rows`] (new `A`, `H`'s factor kept) and
+//! [`QpSolver::update_rows`] (new `A`, `H`'s factor kept),
+//! [`QpSolver::edit_rows`] (the same, `A` edited in place) and
 //! [`QpSolver::update_matrices`] (new `H` and `A`). Each keeps the working
 //! set, and a solve warm-starts from it; [`QpSolver::reset`] drops it for a
 //! cold solve. Every loop has a cap; the solver never panics on bad data:
@@ -213,6 +214,9 @@ pub enum Status {
     MaxProximalIterations,
     /// A factorisation broke down (e.g. rounding made a pivot negative).
     NumericalError,
+    /// The last [`QpSolver::edit_rows`] left a non-finite entry in `A`:
+    /// there is no problem to solve until the rows are set again.
+    InvalidData,
 }
 
 /// A constraint of the problem.
@@ -271,8 +275,10 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     upper: SVector<T, N>,
     row_lower: SVector<T, M>,
     row_upper: SVector<T, M>,
-    /// `H (+ εI) = L Lᵀ`, `R = Lᵀ`: the lower Cholesky factor.
+    /// `H (+ εI) = L Lᵀ`, `R = Lᵀ`: the lower Cholesky factor, and the
+    /// reciprocals of its diagonal (the substitutions multiply by them).
     chol: SMatrix<T, N, N>,
+    chol_inv_diag: SVector<T, N>,
     /// The rows of `M = [R⁻¹; A R⁻¹]` stored as columns, for contiguous
     /// access: `R⁻ᵀ = L⁻¹` (formed only when some bound on `x` is finite,
     /// see `bound_rows_ready`) and `(A R⁻¹)ᵀ`.
@@ -280,6 +286,9 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     general_rows: SMatrix<T, N, M>,
     /// Whether some bound on `x` is finite.
     bounded: bool,
+    /// Whether the last [`QpSolver::edit_rows`] was refused (`A` then holds
+    /// the refused edit, and nothing is solved until it is replaced).
+    rows_refused: bool,
     /// Whether `bound_rows` holds `L⁻¹` of the current factor.
     bound_rows_ready: bool,
     /// Proximal weight ε, zero when `H` is positive definite.
@@ -300,9 +309,10 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     /// The working set: constraint, sign (+1 upper, −1 lower), equality.
     ws: [(Constraint, T, bool); N],
     len: usize,
-    /// `LDLᵀ` of the signed `M_W M_Wᵀ`.
+    /// `LDLᵀ` of the signed `M_W M_Wᵀ`: the unit lower `L` and `D⁻¹` (the
+    /// reciprocal pivots, so that each solve multiplies).
     l: SMatrix<T, N, N>,
-    dg: SVector<T, N>,
+    d_inv: SVector<T, N>,
     lambda: SVector<T, N>,
     x: SVector<T, N>,
     infeasible: [Constraint; N],
@@ -334,9 +344,11 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             row_lower: *row_lower,
             row_upper: *row_upper,
             chol: SMatrix::zeros(),
+            chol_inv_diag: SVector::zeros(),
             bound_rows: SMatrix::zeros(),
             general_rows: SMatrix::zeros(),
             bounded: false,
+            rows_refused: false,
             bound_rows_ready: false,
             eps: T::zero(),
             diagonal: false,
@@ -348,7 +360,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             ws: [(Constraint::Bound(0), T::one(), false); N],
             len: 0,
             l: SMatrix::identity(),
-            dg: SVector::zeros(),
+            d_inv: SVector::zeros(),
             lambda: SVector::zeros(),
             x: SVector::zeros(),
             infeasible: [Constraint::Bound(0); N],
@@ -442,6 +454,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.eps = eps;
         self.diagonal = diagonal;
         self.chol = chol;
+        self.chol_inv_diag = chol.diagonal().map(|d| T::one() / d);
         self.bound_rows_ready = false;
         self.refresh_bound_rows();
         self.set_rows(a);
@@ -459,11 +472,59 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         Ok(())
     }
 
-    /// Stores `A` and its rows of `M`, `(A R⁻¹)ᵀ`, and refactorises the
-    /// working set, whose factorisation depends on them.
+    /// Edits `A` in place, then proceeds as [`QpSolver::update_rows`]: for a
+    /// caller that rewrites some entries each cycle (the hand load rewrites
+    /// its contact columns), this saves building and copying a whole
+    /// matrix. `edit` gets the current `A`; the working set is kept.
+    ///
+    /// An edit that leaves a non-finite entry is refused, naming the entry;
+    /// as the previous `A` is gone, [`QpSolver::solve`] then answers
+    /// [`Status::InvalidData`] until the rows are set again.
+    ///
+    /// ```
+    /// use ergo_core::qp::{QpSolver, Settings, Status};
+    /// use nalgebra::{Matrix1x2, Matrix2, Vector1, Vector2};
+    ///
+    /// // min ½‖x‖² − x₀ − x₁  s.t.  x₀ + x₁ ≤ 1, then 2 x₀ + x₁ ≤ 1.
+    /// let inf = Vector2::repeat(f64::INFINITY);
+    /// let mut qp = QpSolver::<f64, 2, 1>::new(
+    ///     &Matrix2::identity(),
+    ///     &Vector2::new(-1.0, -1.0),
+    ///     &-inf,
+    ///     &inf,
+    ///     &Matrix1x2::new(1.0, 1.0),
+    ///     &Vector1::new(f64::NEG_INFINITY),
+    ///     &Vector1::new(1.0),
+    ///     Settings::default(),
+    /// )?;
+    /// qp.edit_rows(|a| a[(0, 0)] = 2.0)?;
+    /// assert_eq!(qp.solve(), Status::Solved);
+    /// assert!((qp.solution() - Vector2::new(0.2, 0.6)).norm() < 1e-12);
+    /// assert!(qp.edit_rows(|a| a[(0, 1)] = f64::NAN).is_err());
+    /// assert_eq!(qp.solve(), Status::InvalidData);
+    /// # Ok::<(), ergo_core::qp::QpError>(())
+    /// ```
+    pub fn edit_rows(&mut self, edit: impl FnOnce(&mut SMatrix<T, M, N>)) -> Result<(), QpError> {
+        edit(&mut self.a);
+        if let Some((i, j)) = first_not_finite(&self.a) {
+            self.rows_refused = true;
+            return Err(QpError::NotFinite(QpData::Rows(i, j)));
+        }
+        self.rows_changed();
+        Ok(())
+    }
+
+    /// Stores `A` and proceeds as [`QpSolver::rows_changed`].
     fn set_rows(&mut self, a: &SMatrix<T, M, N>) {
         self.a = *a;
-        general_rows(a, &self.chol, self.diagonal, &mut self.general_rows);
+        self.rows_changed();
+    }
+
+    /// Forms the rows of `M` of the stored `A`, `(A R⁻¹)ᵀ`, and
+    /// refactorises the working set, whose factorisation depends on them.
+    fn rows_changed(&mut self) {
+        self.rows_refused = false;
+        general_rows(&self.a, &self.chol, self.diagonal, &mut self.general_rows);
         let kept = self.len;
         self.len = 0;
         self.in_bound = [false; N];
@@ -543,15 +604,15 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// `v0 = R⁻ᵀ f`: `L v0 = f` by forward substitution (a scaling when `H`
     /// is diagonal).
     fn shift_of(&self, f: &SVector<T, N>) -> SVector<T, N> {
-        let l = &self.chol;
+        let (l, inv) = (&self.chol, &self.chol_inv_diag);
         if self.diagonal {
-            return f.component_div(&l.diagonal());
+            return f.component_mul(inv);
         }
         // Full fixed-length columns (their zeros above the diagonal change
         // nothing), with the diagonal entry restored after each axpy.
         let mut y = *f;
         for k in 0..N {
-            let yk = y[k] / l[(k, k)];
+            let yk = y[k] * inv[k];
             if yk != T::zero() {
                 y.axpy(-yk, &l.column(k), T::one());
             }
@@ -563,9 +624,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// `x = R⁻¹ u`: `Lᵀ x = u` by back substitution (dot products on the
     /// contiguous columns of `L`; a scaling when `H` is diagonal).
     fn primal(&self, u: &SVector<T, N>) -> SVector<T, N> {
-        let l = &self.chol;
+        let (l, inv) = (&self.chol, &self.chol_inv_diag);
         if self.diagonal {
-            return u.component_div(&l.diagonal());
+            return u.component_mul(inv);
         }
         // Full fixed-length dot products: the zeros of column k above the
         // diagonal meet the entries not solved yet, and entry k is zeroed.
@@ -573,7 +634,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         for k in (0..N).rev() {
             let uk = x[k];
             x[k] = T::zero();
-            x[k] = (uk - dot(&l.data.0[k], &x.data.0[0])) / l[(k, k)];
+            x[k] = (uk - dot(&l.data.0[k], &x.data.0[0])) * inv[k];
         }
         x
     }
@@ -626,11 +687,19 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         let mut y = SVector::<T, N>::zeros();
         for i in 0..n {
             let (ci, si, _) = self.ws[i];
-            let mut v = dot(self.row(ci), mj) * (si * s);
-            for k in 0..i {
-                v -= self.l[(i, k)] * y[k];
+            y[i] = dot(self.row(ci), mj) * (si * s);
+        }
+        // Forward substitution by columns of L: once `y_k` is final it is
+        // taken off the entries below it (the same operations, in the same
+        // order, as by rows, on contiguous memory, skipping zeros).
+        for k in 0..n {
+            let yk = y[k];
+            if yk != T::zero() {
+                let below = &self.l.data.0[k][k + 1..n];
+                for (yi, &lik) in y.as_mut_slice()[k + 1..n].iter_mut().zip(below) {
+                    *yi -= lik * yk;
+                }
             }
-            y[i] = v;
         }
         if n >= N {
             return Err(y);
@@ -640,7 +709,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         let norm = dot(mj, mj);
         let mut d = norm;
         for i in 0..n {
-            let lni = y[i] / self.dg[i];
+            let lni = y[i] * self.d_inv[i];
             d -= y[i] * lni;
             self.l[(n, i)] = lni;
         }
@@ -648,7 +717,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             return Err(y);
         }
         self.l[(n, n)] = T::one();
-        self.dg[n] = d;
+        self.d_inv[n] = T::one() / d;
         self.ws[n] = (c, s, eq);
         self.ws_bound[n] = self.bound_of(c, s);
         self.fwd[n] = self.forward_entry(n);
@@ -717,12 +786,17 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         let n = self.len;
         let mut x = SVector::<T, N>::zeros();
         for i in 0..n {
-            x[i] = y[i] / self.dg[i];
+            x[i] = y[i] * self.d_inv[i];
         }
-        for i in (0..n).rev() {
-            for k in i + 1..n {
-                let t = self.l[(k, i)] * x[k];
-                x[i] -= t;
+        // By rows of L: once `x_k` is final it is taken off every entry
+        // above it, so the updates of one step are independent (no chain of
+        // dependent sums as in the dot-product form).
+        for k in (1..n).rev() {
+            let xk = x[k];
+            if xk != T::zero() {
+                for (xi, column) in x.as_mut_slice()[..k].iter_mut().zip(&self.l.data.0) {
+                    *xi -= column[k] * xk;
+                }
             }
         }
         x
@@ -732,6 +806,13 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// warm start that breaks down numerically (a working set left
     /// ill-conditioned by new data) is retried once from an empty one.
     pub fn solve(&mut self) -> Status {
+        if self.rows_refused {
+            self.info = Info {
+                status: Status::InvalidData,
+                ..Info::default()
+            };
+            return Status::InvalidData;
+        }
         let warm = self.len > 0;
         let status = self.solve_from_working_set(0);
         if warm && status == Status::NumericalError {
@@ -1034,7 +1115,11 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 .max(self.row_lower[i] - ax[i])
                 .max(ax[i] - self.row_upper[i]);
         }
-        let hx = columns_times(&self.h, x);
+        let hx = if self.diagonal {
+            self.h.diagonal().component_mul(x)
+        } else {
+            columns_times(&self.h, x)
+        };
         let mut g = hx + self.f;
         for (c, l) in self.multipliers() {
             match c {

@@ -113,6 +113,40 @@ fn bad_data_is_named() {
     assert_eq!(qp.solve(), Status::MaxIterations);
 }
 
+/// An in-place edit of `A` solves as the same rows given whole; an edit
+/// that leaves a non-finite entry is refused with the entry named, and no
+/// solve happens until the rows are set again.
+#[test]
+fn edited_rows_solve_as_given_rows_and_a_bad_edit_blocks_solving() {
+    let d = base();
+    let mut moved = base();
+    moved.a[(0, 2)] = 0.7;
+    moved.a[(1, 0)] = -0.4;
+    let mut given = build(&d).expect("problem");
+    given.update_rows(&moved.a).expect("rows");
+    let mut edited = build(&d).expect("problem");
+    edited
+        .edit_rows(|a| {
+            a[(0, 2)] = 0.7;
+            a[(1, 0)] = -0.4;
+        })
+        .expect("rows");
+    assert_eq!(given.solve(), Status::Solved);
+    assert_eq!(edited.solve(), Status::Solved);
+    assert_eq!(given.solution(), edited.solution());
+    assert_eq!(edited.problem().4, &moved.a);
+
+    assert_eq!(
+        edited.edit_rows(|a| a[(1, 2)] = f64::INFINITY).err(),
+        Some(QpError::NotFinite(QpData::Rows(1, 2)))
+    );
+    assert_eq!(edited.solve(), Status::InvalidData);
+    assert_eq!(edited.info().status, Status::InvalidData);
+    edited.update_rows(&moved.a).expect("rows");
+    assert_eq!(edited.solve(), Status::Solved);
+    assert_eq!(given.solution(), edited.solution());
+}
+
 fn float() -> impl Strategy<Value = f64> {
     prop_oneof![
         -10.0..10.0f64,
