@@ -1281,18 +1281,32 @@ fn dot<T: Real, const K: usize>(a: &[T; K], b: &[T; K]) -> T {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
 }
 
-/// `B v` as axpys of the contiguous fixed-length columns of `B` (which
-/// vectorise), skipping the zero entries of `v`: `A x` and `H x` of the
-/// solution.
+/// `B v` from the contiguous fixed-length columns of `B`, four at a time
+/// (one pass over `out` per four columns, which vectorises): `A x` and
+/// `H x` of the solution.
 fn columns_times<T: Real, const R: usize, const C: usize>(
     b: &SMatrix<T, R, C>,
     v: &SVector<T, C>,
 ) -> SVector<T, R> {
-    let mut out = SVector::<T, R>::zeros();
-    for k in 0..C {
-        if v[k] != T::zero() {
-            out.axpy(v[k], &b.column(k), T::one());
+    let mut out = [T::zero(); R];
+    let columns = &b.data.0;
+    let split = C - C % 4;
+    for k in (0..split).step_by(4) {
+        let (c0, c1, c2, c3) = (
+            &columns[k],
+            &columns[k + 1],
+            &columns[k + 2],
+            &columns[k + 3],
+        );
+        let (v0, v1, v2, v3) = (v[k], v[k + 1], v[k + 2], v[k + 3]);
+        for i in 0..R {
+            out[i] += (c0[i] * v0 + c1[i] * v1) + (c2[i] * v2 + c3[i] * v3);
         }
     }
-    out
+    for k in split..C {
+        for i in 0..R {
+            out[i] += columns[k][i] * v[k];
+        }
+    }
+    SVector::from(out)
 }
