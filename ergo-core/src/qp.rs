@@ -42,8 +42,10 @@
 //! `R⁻¹` is never formed: the rows `A R⁻¹` come from the triangular solve
 //! `X Lᵀ = A` (`L = Rᵀ`), `R⁻ᵀ f` and `x = R⁻¹ (v − v0)` from
 //! substitutions with `L`, and the constraint values of each iterate from
-//! the rows of `M` (`A x = (A R⁻¹)(R x)`), so that `x` is formed once per
-//! solve unless bounds on it need checking. The bound rows `R⁻¹` (as
+//! `M` (`A x = (A R⁻¹)(R x)`, one product by the columns of a stored
+//! `A R⁻¹`), so that `x` is formed once per solve unless bounds on it need
+//! checking. `M`'s rows are stored too (transposed), for the dot products of
+//! the working set's factorisation. The bound rows `R⁻¹` (as
 //! `L⁻¹`) are formed only when a bound on `x` is finite. A diagonal `H` is
 //! detected once: `L` is its square roots and `A R⁻¹` a scaling of `A`'s
 //! columns.
@@ -284,6 +286,9 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     /// see `bound_rows_ready`) and `(A R⁻¹)ᵀ`.
     bound_rows: SMatrix<T, N, N>,
     general_rows: SMatrix<T, N, M>,
+    /// `A R⁻¹` itself, so that the values of all rows at an iterate,
+    /// `(A R⁻¹) u`, are one product by contiguous columns.
+    general_columns: SMatrix<T, M, N>,
     /// Whether some bound on `x` is finite.
     bounded: bool,
     /// Whether the last [`QpSolver::edit_rows`] was refused (`A` then holds
@@ -347,6 +352,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             chol_inv_diag: SVector::zeros(),
             bound_rows: SMatrix::zeros(),
             general_rows: SMatrix::zeros(),
+            general_columns: SMatrix::zeros(),
             bounded: false,
             rows_refused: false,
             bound_rows_ready: false,
@@ -524,7 +530,13 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// refactorises the working set, whose factorisation depends on them.
     fn rows_changed(&mut self) {
         self.rows_refused = false;
-        general_rows(&self.a, &self.chol, self.diagonal, &mut self.general_rows);
+        general_rows(
+            &self.a,
+            &self.chol,
+            self.diagonal,
+            &mut self.general_columns,
+            &mut self.general_rows,
+        );
         let kept = self.len;
         self.len = 0;
         self.in_bound = [false; N];
@@ -628,13 +640,17 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         if self.diagonal {
             return u.component_mul(inv);
         }
-        // Full fixed-length dot products: the zeros of column k above the
-        // diagonal meet the entries not solved yet, and entry k is zeroed.
+        // By rows of L: once `x_k` is final it is taken off the equations
+        // above it, whose updates are independent of each other.
         let mut x = *u;
         for k in (0..N).rev() {
-            let uk = x[k];
-            x[k] = T::zero();
-            x[k] = (uk - dot(&l.data.0[k], &x.data.0[0])) * inv[k];
+            let xk = x[k] * inv[k];
+            x[k] = xk;
+            if xk != T::zero() {
+                for (xi, column) in x.as_mut_slice()[..k].iter_mut().zip(&l.data.0) {
+                    *xi -= column[k] * xk;
+                }
+            }
         }
         x
     }
@@ -1053,9 +1069,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
 
     /// The constraint outside `W` violated most (by more than `tol`) at the
     /// primal point `u = R x` (and `x`, current when bounds are finite), with
-    /// the sign of its violated side. `A x = (A R⁻¹) u` comes from the stored
-    /// rows of `M` (dot products on contiguous columns), so `x` itself is
-    /// not needed for the rows.
+    /// the sign of its violated side. `A x = (A R⁻¹) u` is one product by the
+    /// stored columns of `A R⁻¹` (every row's value at once, four columns
+    /// per pass), so `x` itself is not needed for the rows.
     fn most_violated(&self, u: &SVector<T, N>, tol: T) -> Option<(Constraint, T)> {
         let mut worst: Option<(Constraint, T, T)> = None;
         let mut consider = |c: Constraint, value: T, lo: T, hi: T| {
@@ -1078,11 +1094,12 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 );
             }
         }
+        let values = columns_times(&self.general_columns, u);
         for i in 0..M {
             if !self.in_row[i] {
                 consider(
                     Constraint::Row(i),
-                    dot(self.row(Constraint::Row(i)), &u.data.0[0]),
+                    values[i],
                     self.row_lower[i],
                     self.row_upper[i],
                 );
@@ -1229,38 +1246,39 @@ fn first_not_finite<T: Real, const R: usize, const C: usize>(
     Some((k % R, k / R))
 }
 
-/// `(A R⁻¹)ᵀ = (A L⁻ᵀ)ᵀ`, written into `out`, without forming the inverse.
-/// For a diagonal `L` it is `Aᵀ` with row `k` scaled by `1 / L_kk`.
-/// Otherwise `X Lᵀ = A` is solved column by column,
+/// `A R⁻¹ = A L⁻ᵀ` into `columns` and its transpose into `rows`, without
+/// forming the inverse. For a diagonal `L` it is `A` with column `k` scaled
+/// by `1 / L_kk` (one division per column). Otherwise `X Lᵀ = A` is solved column by column,
 /// `x_j = (a_j − Σ_{k<j} L_jk x_k) / L_jj`, in place on a copy of `A` with
-/// axpys of contiguous fixed-length columns that skip the zeros of `L`, and
-/// transposed into `out`.
+/// axpys of contiguous fixed-length columns that skip the zeros of `L`.
 fn general_rows<T: Real, const N: usize, const M: usize>(
     a: &SMatrix<T, M, N>,
     l: &SMatrix<T, N, N>,
     diagonal: bool,
-    out: &mut SMatrix<T, N, M>,
+    columns: &mut SMatrix<T, M, N>,
+    rows: &mut SMatrix<T, N, M>,
 ) {
     if diagonal {
-        out.tr_copy_from(a);
-        let scale = l.diagonal().map(|d| T::one() / d);
-        for mut col in out.column_iter_mut() {
-            col.component_mul_assign(&scale);
-        }
-        return;
-    }
-    let mut x = *a;
-    for j in 0..N {
-        for k in 0..j {
-            let ljk = l[(j, k)];
-            if ljk != T::zero() {
-                let (xk, mut xj) = x.columns_range_pair_mut(k, j);
-                xj.axpy(-ljk, &xk, T::one());
+        for (j, (column, source)) in columns.data.0.iter_mut().zip(&a.data.0).enumerate() {
+            let scale = T::one() / l[(j, j)];
+            for (c, &x) in column.iter_mut().zip(source) {
+                *c = x * scale;
             }
         }
-        x.column_mut(j).unscale_mut(l[(j, j)]);
+    } else {
+        *columns = *a;
+        for j in 0..N {
+            for k in 0..j {
+                let ljk = l[(j, k)];
+                if ljk != T::zero() {
+                    let (xk, mut xj) = columns.columns_range_pair_mut(k, j);
+                    xj.axpy(-ljk, &xk, T::one());
+                }
+            }
+            columns.column_mut(j).unscale_mut(l[(j, j)]);
+        }
     }
-    out.tr_copy_from(&x);
+    rows.tr_copy_from(columns);
 }
 
 /// `a · b` for fixed-length arrays, summed in four interleaved partial sums
