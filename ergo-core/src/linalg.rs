@@ -138,28 +138,33 @@ impl<T: Real, const P: usize> LeastSquares<T, P> {
 
 /// The lower Cholesky factor `L` of a symmetric positive-definite `A = L Lᵀ`,
 /// or `None` if a pivot is not positive (or not finite). Left-looking and
-/// column-oriented: every update is an axpy on a contiguous column.
+/// column-oriented: every update is an axpy on a contiguous column, and
+/// each column is scaled by the reciprocal of its pivot.
 pub fn cholesky<T: Real, const P: usize>(a: &SMatrix<T, P, P>) -> Option<SMatrix<T, P, P>> {
     let mut l = a.lower_triangle();
+    let columns = &mut l.data.0;
     for j in 0..P {
         // Column j below the diagonal minus the contributions of columns k < j.
-        for k in 0..j {
-            let ljk = l[(j, k)];
+        let (done, rest) = columns.split_at_mut(j);
+        let cj = &mut rest[0];
+        for ck in done.iter() {
+            let ljk = ck[j];
             if ljk != T::zero() {
-                let (left, mut right) = l.columns_range_pair_mut(k, j..);
-                let mut cj = right.column_mut(0);
-                cj.rows_range_mut(j..)
-                    .axpy(-ljk, &left.rows_range(j..), T::one());
+                for (x, &y) in cj[j..].iter_mut().zip(&ck[j..]) {
+                    *x -= ljk * y;
+                }
             }
         }
-        let d = l[(j, j)];
+        let d = cj[j];
         if !(d > T::zero()) || !d.is_finite() {
             return None;
         }
         let d = d.sqrt();
-        let mut cj = l.column_mut(j);
+        let scale = T::one() / d;
         cj[j] = d;
-        cj.rows_range_mut(j + 1..).unscale_mut(d);
+        for x in &mut cj[j + 1..] {
+            *x *= scale;
+        }
     }
     Some(l)
 }
