@@ -1267,15 +1267,18 @@ fn general_rows<T: Real, const N: usize, const M: usize>(
         }
     } else {
         *columns = *a;
+        let solved = &mut columns.data.0;
         for j in 0..N {
-            for k in 0..j {
-                let ljk = l[(j, k)];
-                if ljk != T::zero() {
-                    let (xk, mut xj) = columns.columns_range_pair_mut(k, j);
-                    xj.axpy(-ljk, &xk, T::one());
-                }
+            // Row j of L left of the diagonal, negated: x_j += Σ_k (−L_jk) x_k.
+            let weights: [T; N] =
+                core::array::from_fn(|k| if k < j { -l[(j, k)] } else { T::zero() });
+            let (done, rest) = solved.split_at_mut(j);
+            let xj = &mut rest[0];
+            add_combination(xj, done, &weights[..j]);
+            let scale = T::one() / l[(j, j)];
+            for x in xj.iter_mut() {
+                *x *= scale;
             }
-            columns.column_mut(j).unscale_mut(l[(j, j)]);
         }
     }
     rows.tr_copy_from(columns);
@@ -1299,32 +1302,31 @@ fn dot<T: Real, const K: usize>(a: &[T; K], b: &[T; K]) -> T {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
 }
 
-/// `B v` from the contiguous fixed-length columns of `B`, four at a time
-/// (one pass over `out` per four columns, which vectorises): `A x` and
-/// `H x` of the solution.
+/// `B v` from the contiguous fixed-length columns of `B` (see
+/// [`add_combination`]): `A x` and `H x` of the solution, and the row values
+/// of each iterate.
 fn columns_times<T: Real, const R: usize, const C: usize>(
     b: &SMatrix<T, R, C>,
     v: &SVector<T, C>,
 ) -> SVector<T, R> {
     let mut out = [T::zero(); R];
-    let columns = &b.data.0;
-    let split = C - C % 4;
-    for k in (0..split).step_by(4) {
-        let (c0, c1, c2, c3) = (
-            &columns[k],
-            &columns[k + 1],
-            &columns[k + 2],
-            &columns[k + 3],
-        );
-        let (v0, v1, v2, v3) = (v[k], v[k + 1], v[k + 2], v[k + 3]);
-        for i in 0..R {
-            out[i] += (c0[i] * v0 + c1[i] * v1) + (c2[i] * v2 + c3[i] * v3);
-        }
-    }
-    for k in split..C {
-        for i in 0..R {
-            out[i] += columns[k][i] * v[k];
-        }
-    }
+    add_combination(&mut out, &b.data.0, v.as_slice());
     SVector::from(out)
+}
+
+/// `target += Σ_k w_k c_k` over fixed-length columns `c_k`, four columns at
+/// a time (one pass over `target` per four columns, which vectorises).
+fn add_combination<T: Real, const R: usize>(target: &mut [T; R], columns: &[[T; R]], w: &[T]) {
+    let mut blocks = columns.chunks_exact(4);
+    let mut weights = w.chunks_exact(4);
+    for (c, w) in (&mut blocks).zip(&mut weights) {
+        for i in 0..R {
+            target[i] += (c[0][i] * w[0] + c[1][i] * w[1]) + (c[2][i] * w[2] + c[3][i] * w[3]);
+        }
+    }
+    for (c, &w) in blocks.remainder().iter().zip(weights.remainder()) {
+        for i in 0..R {
+            target[i] += c[i] * w;
+        }
+    }
 }

@@ -258,7 +258,7 @@ const EXPECTED: f32 = 11.115_239;
 
 /// The optimum's objective on the host in f32
 /// (`cargo bench -p ergo-core --bench icount -- posture f32 report`).
-const POSTURE_OPTIMUM: f32 = 18.081_596;
+const POSTURE_OPTIMUM: f32 = 18.081_661;
 
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
