@@ -109,9 +109,16 @@ fn upper_csc(h: &[Vec<f64>]) -> CscMatrix<f64> {
     CscMatrix::from(upper.iter().map(|r| r.iter()))
 }
 
-/// Clarabel: equalities in a zero cone, `a·x ≤ u` and `−a·x ≤ −l` in a
-/// non-negative cone.
-fn clarabel_solve(d: &Dense) -> (Vec<f64>, usize, bool) {
+/// Clarabel's data: equalities in a zero cone, `a·x ≤ u` and `−a·x ≤ −l`
+/// in a non-negative cone.
+struct ClarabelData {
+    p: CscMatrix<f64>,
+    a: CscMatrix<f64>,
+    b: Vec<f64>,
+    cones: [clarabel::solver::SupportedConeT<f64>; 2],
+}
+
+fn clarabel_data(d: &Dense) -> ClarabelData {
     let (mut eq, mut ineq) = (Vec::new(), Vec::new());
     for (row, l, u) in d.all_rows() {
         if l == u {
@@ -128,12 +135,30 @@ fn clarabel_solve(d: &Dense) -> (Vec<f64>, usize, bool) {
     let rows: Vec<Vec<f64>> = eq.iter().chain(&ineq).map(|r| r.0.clone()).collect();
     let b: Vec<f64> = eq.iter().chain(&ineq).map(|r| r.1).collect();
     let a = CscMatrix::from(rows.iter().map(|r| r.iter()));
-    let cones = [ZeroConeT(eq.len()), NonnegativeConeT(ineq.len())];
-    let settings = DefaultSettings { verbose: false, ..DefaultSettings::default() };
-    let mut s = DefaultSolver::new(&upper_csc(&d.h), &d.f, &a, &b, &cones, settings).expect("clarabel");
-    s.solve();
+    ClarabelData { p: upper_csc(&d.h), a, b, cones: [ZeroConeT(eq.len()), NonnegativeConeT(ineq.len())] }
+}
+
+/// A Clarabel solver for `d`. Presolve off and structural zeros kept, so
+/// that its data can be updated in place (`update_q`, `update_A`, `update_b`).
+fn clarabel_solver(d: &Dense) -> (DefaultSolver<f64>, ClarabelData) {
+    let c = clarabel_data(d);
+    let settings = DefaultSettings { verbose: false, presolve_enable: false, input_sparse_dropzeros: false, ..DefaultSettings::default() };
+    let s = DefaultSolver::new(&c.p, &d.f, &c.a, &c.b, &c.cones, settings).expect("clarabel");
+    (s, c)
+}
+
+fn clarabel_result(s: &DefaultSolver<f64>) -> (Vec<f64>, usize, bool) {
     let ok = matches!(s.solution.status, clarabel::solver::SolverStatus::Solved);
     (s.solution.x.clone(), s.info.iterations as usize, ok)
+}
+
+/// Clarabel built and solved (its default settings).
+fn clarabel_solve(d: &Dense) -> (Vec<f64>, usize, bool) {
+    let c = clarabel_data(d);
+    let settings = DefaultSettings { verbose: false, ..DefaultSettings::default() };
+    let mut s = DefaultSolver::new(&c.p, &d.f, &c.a, &c.b, &c.cones, settings).expect("clarabel");
+    s.solve();
+    clarabel_result(&s)
 }
 
 fn osqp_problem(d: &Dense) -> osqp::Problem {
@@ -332,15 +357,19 @@ fn warm(steps: usize) -> (Vec<Row>, f64, Vec<Vec<f64>>, Dense) {
         if ok { r.error = r.error.max(rel_error(&x, x_ref)); } else { r.failures += 1; }
     }
     rows.push(r);
-    // Clarabel re-solves with the new q (no warm start in an interior-point method).
-    let mut r = Row { case: "warm f drift".into(), solver: "Clarabel (update q)", times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 };
+    // Clarabel: `update_q` on one solver, then a solve (an interior-point
+    // method has no warm start).
+    let mut r = Row { case: "warm f drift".into(), solver: "Clarabel (update_q in place)", times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 };
+    let (mut s, _) = clarabel_solver(&base);
     for (f, x_ref) in fs.iter().zip(&solutions) {
-        let d = Dense { f: f.iter().copied().collect(), ..base.clone() };
+        let q: Vec<f64> = f.iter().copied().collect();
         let t = Instant::now();
-        let (x, it, ok) = clarabel_solve(&d);
+        let updated = s.update_q(&q).is_ok();
+        s.solve();
         r.times.push(t.elapsed().as_secs_f64() * 1e6);
+        let (x, it, ok) = clarabel_result(&s);
         r.iterations.push(it);
-        if ok { r.error = r.error.max(rel_error(&x, x_ref)); } else { r.failures += 1; }
+        if ok && updated { r.error = r.error.max(rel_error(&x, x_ref)); } else { r.failures += 1; }
     }
     rows.push(r);
     let mut r = Row { case: "warm f drift".into(), solver: "QuadProg++ (cold)", times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 };
@@ -412,6 +441,7 @@ fn hand_load(repeats: usize) -> (Vec<Row>, Vec<Dense>) {
                 hand_load_in_place::<8, 24, 38>(case, &pose, &contacts, &reference, repeats, warm)
             });
         }
+        rows.push(clarabel_in_place(case, &d, &reference, repeats));
         let others = others_cold(case, std::iter::repeat_n((d.clone(), reference), repeats));
         rows.extend(others);
         dense_problems.push(d);
@@ -455,6 +485,24 @@ fn hand_load_in_place<const K: usize, const N: usize, const M: usize>(
             let err = x.iter().zip(reference).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
             r.error = r.error.max(err);
         }
+    }
+    r
+}
+
+/// Clarabel on one solver, its data set in place before every solve
+/// (`update_A`, `update_b`; the same box each time), as ergo's cold in
+/// place: the comparison for a controller that keeps its solver.
+fn clarabel_in_place(case: &str, d: &Dense, reference: &[f64], repeats: usize) -> Row {
+    let mut r = Row { case: case.into(), solver: "Clarabel (update_A, update_b in place)", times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 };
+    let (mut s, c) = clarabel_solver(d);
+    for _ in 0..repeats {
+        let t = Instant::now();
+        let updated = s.update_A(&c.a).is_ok() && s.update_b(&c.b).is_ok();
+        s.solve();
+        r.times.push(t.elapsed().as_secs_f64() * 1e6);
+        let (x, it, ok) = clarabel_result(&s);
+        r.iterations.push(it);
+        if ok && updated { r.error = r.error.max(rel_error(&x, reference)); } else { r.failures += 1; }
     }
     r
 }
