@@ -297,9 +297,7 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> Problem<T, K, N, M
             row_upper,
         })
     }
-}
 
-impl<T: Real, const K: usize, const N: usize, const M: usize> Problem<T, K, N, M> {
     /// Writes the rows of (1b–1d) into `a`: the balance rows (1c, 1d) in
     /// every column, and in each friction row its two entries,
     /// `±√2 F_Tk − μ F_N ≤ 0` for `|F_Tk| ≤ μ F_N / √2`. Every other entry

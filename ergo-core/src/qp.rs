@@ -410,10 +410,14 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
 
     /// Forms `R⁻ᵀ = L⁻¹`, the bound rows of `M`, if a bound on `x` is finite
     /// and they are not formed yet: a problem without bounds never needs
-    /// them.
+    /// them. For a diagonal `H` they are the kept reciprocals `1 / L_kk`.
     fn refresh_bound_rows(&mut self) {
         if self.bounded && !self.bound_rows_ready {
-            lower_inverse(&self.chol, self.diagonal, &mut self.bound_rows);
+            if self.diagonal {
+                self.bound_rows = SMatrix::from_diagonal(&self.chol_inv_diag);
+            } else {
+                lower_inverse(&self.chol, &mut self.bound_rows);
+            }
             self.bound_rows_ready = true;
         }
     }
@@ -533,6 +537,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         general_rows(
             &self.a,
             &self.chol,
+            &self.chol_inv_diag,
             self.diagonal,
             &mut self.general_columns,
             &mut self.general_rows,
@@ -633,24 +638,17 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         y
     }
 
-    /// `x = R⁻¹ u`: `Lᵀ x = u` by back substitution (dot products on the
-    /// contiguous columns of `L`; a scaling when `H` is diagonal).
+    /// `x = R⁻¹ u`: `Lᵀ x = u` by back substitution ([`take_off_above`]; a
+    /// scaling when `H` is diagonal).
     fn primal(&self, u: &SVector<T, N>) -> SVector<T, N> {
         let (l, inv) = (&self.chol, &self.chol_inv_diag);
         if self.diagonal {
             return u.component_mul(inv);
         }
-        // By rows of L: once `x_k` is final it is taken off the equations
-        // above it, whose updates are independent of each other.
         let mut x = *u;
         for k in (0..N).rev() {
-            let xk = x[k] * inv[k];
-            x[k] = xk;
-            if xk != T::zero() {
-                for (xi, column) in x.as_mut_slice()[..k].iter_mut().zip(&l.data.0) {
-                    *xi -= column[k] * xk;
-                }
-            }
+            x[k] *= inv[k];
+            take_off_above(&mut x, l, k);
         }
         x
     }
@@ -705,18 +703,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             let (ci, si, _) = self.ws[i];
             y[i] = dot(self.row(ci), mj) * (si * s);
         }
-        // Forward substitution by columns of L: once `y_k` is final it is
-        // taken off the entries below it (the same operations, in the same
-        // order, as by rows, on contiguous memory, skipping zeros).
-        for k in 0..n {
-            let yk = y[k];
-            if yk != T::zero() {
-                let below = &self.l.data.0[k][k + 1..n];
-                for (yi, &lik) in y.as_mut_slice()[k + 1..n].iter_mut().zip(below) {
-                    *yi -= lik * yk;
-                }
-            }
-        }
+        self.forward_solve(&mut y);
         if n >= N {
             return Err(y);
         }
@@ -786,15 +773,26 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
 
     /// Solves `L D Lᵀ x = b` over the working set.
     fn ldl_solve(&self, b: &SVector<T, N>) -> SVector<T, N> {
-        let n = self.len;
         let mut y = *b;
-        for i in 0..n {
-            for k in 0..i {
-                let t = self.l[(i, k)] * y[k];
-                y[i] -= t;
+        self.forward_solve(&mut y);
+        self.back_solve(&y)
+    }
+
+    /// Solves `L y = b` in place over the working set (`L` unit lower), by
+    /// columns: once `y_k` is final it is taken off the entries below it
+    /// (the same operations, in the same order, as by rows, on contiguous
+    /// memory, skipping zeros).
+    fn forward_solve(&self, y: &mut SVector<T, N>) {
+        let n = self.len;
+        for k in 0..n {
+            let yk = y[k];
+            if yk != T::zero() {
+                let below = &self.l.data.0[k][k + 1..n];
+                for (yi, &lik) in y.as_mut_slice()[k + 1..n].iter_mut().zip(below) {
+                    *yi -= lik * yk;
+                }
             }
         }
-        self.back_solve(&y)
     }
 
     /// Solves `D Lᵀ x = y` over the working set (zero beyond it).
@@ -804,16 +802,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         for i in 0..n {
             x[i] = y[i] * self.d_inv[i];
         }
-        // By rows of L: once `x_k` is final it is taken off every entry
-        // above it, so the updates of one step are independent (no chain of
-        // dependent sums as in the dot-product form).
         for k in (1..n).rev() {
-            let xk = x[k];
-            if xk != T::zero() {
-                for (xi, column) in x.as_mut_slice()[..k].iter_mut().zip(&self.l.data.0) {
-                    *xi -= column[k] * xk;
-                }
-            }
+            take_off_above(&mut x, &self.l, k);
         }
         x
     }
@@ -879,8 +869,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             last_step = step;
         }
         info.working_set = self.len;
-        self.finish(&mut info);
-        if status == Status::Solved && self.eps > T::zero() && !self.within_tolerance(&info) {
+        let ax = self.finish(&mut info);
+        if status == Status::Solved && self.eps > T::zero() && !self.within_tolerance(&info, &ax) {
             status = Status::NumericalError;
         }
         info.status = status;
@@ -1113,14 +1103,16 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// convex solve ends only when every constraint meets the tolerance; a
     /// proximal iteration can stop on a stall, and must not then report
     /// `Solved` for a point that misses its constraints (seen in f32 on an
-    /// infeasible subproblem: a residual of 8.67).
-    fn within_tolerance(&self, info: &Info<T>) -> bool {
-        let scale = T::one() + self.x.amax().max(columns_times(&self.a, &self.x).amax());
+    /// infeasible subproblem: a residual of 8.67). `ax` is `A x`, from
+    /// [`QpSolver::finish`].
+    fn within_tolerance(&self, info: &Info<T>, ax: &SVector<T, M>) -> bool {
+        let scale = T::one() + self.x.amax().max(ax.amax());
         info.primal_residual <= self.settings.primal_tolerance * real(1e3) * scale
     }
 
-    /// Residuals and objective of `x` on the original problem.
-    fn finish(&self, info: &mut Info<T>) {
+    /// Residuals and objective of `x` on the original problem; returns
+    /// `A x`.
+    fn finish(&self, info: &mut Info<T>) -> SVector<T, M> {
         let x = &self.x;
         let mut primal = T::zero();
         for i in 0..N {
@@ -1147,6 +1139,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         info.primal_residual = primal;
         info.dual_residual = g.amax();
         info.objective = (x.dot(&hx) * real(0.5)) + self.f.dot(x);
+        ax
     }
 }
 
@@ -1197,19 +1190,9 @@ fn factor<T: Real, const N: usize>(
 
 /// The inverse of a lower-triangular `L` with a non-zero diagonal, written
 /// into `inv`, by column forward substitution: axpys on contiguous columns
-/// that skip zeros (a diagonal `L` costs `N` divisions).
-fn lower_inverse<T: Real, const N: usize>(
-    l: &SMatrix<T, N, N>,
-    diagonal: bool,
-    inv: &mut SMatrix<T, N, N>,
-) {
+/// that skip zeros.
+fn lower_inverse<T: Real, const N: usize>(l: &SMatrix<T, N, N>, inv: &mut SMatrix<T, N, N>) {
     *inv = SMatrix::zeros();
-    if diagonal {
-        for i in 0..N {
-            inv[(i, i)] = T::one() / l[(i, i)];
-        }
-        return;
-    }
     for j in 0..N {
         let mut b = inv.column_mut(j);
         b[j] = T::one();
@@ -1247,20 +1230,21 @@ fn first_not_finite<T: Real, const R: usize, const C: usize>(
 }
 
 /// `A R⁻¹ = A L⁻ᵀ` into `columns` and its transpose into `rows`, without
-/// forming the inverse. For a diagonal `L` it is `A` with column `k` scaled
-/// by `1 / L_kk` (one division per column). Otherwise `X Lᵀ = A` is solved column by column,
-/// `x_j = (a_j − Σ_{k<j} L_jk x_k) / L_jj`, in place on a copy of `A` with
-/// axpys of contiguous fixed-length columns that skip the zeros of `L`.
+/// forming the inverse (`inv_diag` holds `1 / L_kk`). For a diagonal `L` it
+/// is `A` with column `k` scaled by `1 / L_kk`. Otherwise `X Lᵀ = A` is
+/// solved column by column, `x_j = (a_j − Σ_{k<j} L_jk x_k) / L_jj`, in
+/// place on a copy of `A`, four columns per pass ([`add_combination`]).
 fn general_rows<T: Real, const N: usize, const M: usize>(
     a: &SMatrix<T, M, N>,
     l: &SMatrix<T, N, N>,
+    inv_diag: &SVector<T, N>,
     diagonal: bool,
     columns: &mut SMatrix<T, M, N>,
     rows: &mut SMatrix<T, N, M>,
 ) {
     if diagonal {
         for (j, (column, source)) in columns.data.0.iter_mut().zip(&a.data.0).enumerate() {
-            let scale = T::one() / l[(j, j)];
+            let scale = inv_diag[j];
             for (c, &x) in column.iter_mut().zip(source) {
                 *c = x * scale;
             }
@@ -1275,13 +1259,26 @@ fn general_rows<T: Real, const N: usize, const M: usize>(
             let (done, rest) = solved.split_at_mut(j);
             let xj = &mut rest[0];
             add_combination(xj, done, &weights[..j]);
-            let scale = T::one() / l[(j, j)];
+            let scale = inv_diag[j];
             for x in xj.iter_mut() {
                 *x *= scale;
             }
         }
     }
     rows.tr_copy_from(columns);
+}
+
+/// One step of back substitution with a lower-triangular `L` (`Lᵀ x = b`),
+/// by rows of `L`: `x_k` is final and is taken off every entry above it,
+/// `x_i −= L_ki x_k` for `i < k`. The updates of one step are independent,
+/// unlike the chain of dependent sums of the dot-product form.
+fn take_off_above<T: Real, const N: usize>(x: &mut SVector<T, N>, l: &SMatrix<T, N, N>, k: usize) {
+    let xk = x[k];
+    if xk != T::zero() {
+        for (xi, column) in x.as_mut_slice()[..k].iter_mut().zip(&l.data.0) {
+            *xi -= column[k] * xk;
+        }
+    }
 }
 
 /// `a · b` for fixed-length arrays, summed in four interleaved partial sums

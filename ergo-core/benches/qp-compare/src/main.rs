@@ -138,13 +138,18 @@ fn clarabel_data(d: &Dense) -> ClarabelData {
     ClarabelData { p: upper_csc(&d.h), a, b, cones: [ZeroConeT(eq.len()), NonnegativeConeT(ineq.len())] }
 }
 
-/// A Clarabel solver for `d`. Presolve off and structural zeros kept, so
-/// that its data can be updated in place (`update_q`, `update_A`, `update_b`).
-fn clarabel_solver(d: &Dense) -> (DefaultSolver<f64>, ClarabelData) {
+/// A Clarabel solver for `d` with `settings` (verbosity off).
+fn clarabel_solver(d: &Dense, settings: DefaultSettings<f64>) -> (DefaultSolver<f64>, ClarabelData) {
     let c = clarabel_data(d);
-    let settings = DefaultSettings { verbose: false, presolve_enable: false, input_sparse_dropzeros: false, ..DefaultSettings::default() };
+    let settings = DefaultSettings { verbose: false, ..settings };
     let s = DefaultSolver::new(&c.p, &d.f, &c.a, &c.b, &c.cones, settings).expect("clarabel");
     (s, c)
+}
+
+/// Settings that allow in-place data updates (`update_q`, `update_A`,
+/// `update_b`): presolve off and structural zeros kept.
+fn updatable() -> DefaultSettings<f64> {
+    DefaultSettings { presolve_enable: false, input_sparse_dropzeros: false, ..DefaultSettings::default() }
 }
 
 fn clarabel_result(s: &DefaultSolver<f64>) -> (Vec<f64>, usize, bool) {
@@ -154,9 +159,7 @@ fn clarabel_result(s: &DefaultSolver<f64>) -> (Vec<f64>, usize, bool) {
 
 /// Clarabel built and solved (its default settings).
 fn clarabel_solve(d: &Dense) -> (Vec<f64>, usize, bool) {
-    let c = clarabel_data(d);
-    let settings = DefaultSettings { verbose: false, ..DefaultSettings::default() };
-    let mut s = DefaultSolver::new(&c.p, &d.f, &c.a, &c.b, &c.cones, settings).expect("clarabel");
+    let (mut s, _) = clarabel_solver(d, DefaultSettings::default());
     s.solve();
     clarabel_result(&s)
 }
@@ -360,7 +363,7 @@ fn warm(steps: usize) -> (Vec<Row>, f64, Vec<Vec<f64>>, Dense) {
     // Clarabel: `update_q` on one solver, then a solve (an interior-point
     // method has no warm start).
     let mut r = Row { case: "warm f drift".into(), solver: "Clarabel (update_q in place)", times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 };
-    let (mut s, _) = clarabel_solver(&base);
+    let (mut s, _) = clarabel_solver(&base, updatable());
     for (f, x_ref) in fs.iter().zip(&solutions) {
         let q: Vec<f64> = f.iter().copied().collect();
         let t = Instant::now();
@@ -494,7 +497,7 @@ fn hand_load_in_place<const K: usize, const N: usize, const M: usize>(
 /// place: the comparison for a controller that keeps its solver.
 fn clarabel_in_place(case: &str, d: &Dense, reference: &[f64], repeats: usize) -> Row {
     let mut r = Row { case: case.into(), solver: "Clarabel (update_A, update_b in place)", times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 };
-    let (mut s, c) = clarabel_solver(d);
+    let (mut s, c) = clarabel_solver(d, updatable());
     for _ in 0..repeats {
         let t = Instant::now();
         let updated = s.update_A(&c.a).is_ok() && s.update_b(&c.b).is_ok();
