@@ -50,6 +50,14 @@
 //! detected once: `L` is its square roots and `A R⁻¹` a scaling of `A`'s
 //! columns.
 //!
+//! **Sparse rows.** With a diagonal `H`, `A R⁻¹` has `A`'s non-zero pattern;
+//! when at most a third of `A` is non-zero (the hand-load QP's friction rows
+//! have two entries each), the pattern is kept and the products with rows
+//! of a quarter of `N` non-zeros or fewer visit only those (dot products in
+//! the working set's factorisation, the primal point, the row values of
+//! each iterate), and a bound row is its one entry `1 / L_ii`. Denser rows
+//! keep the vectorised dense products. See [`Settings::sparse_rows`].
+//!
 //! Updates: [`QpSolver::update_linear`] (new `f` and bounds, factors kept),
 //! [`QpSolver::update_rows`] (new `A`, `H`'s factor kept),
 //! [`QpSolver::edit_rows`] (the same, `A` edited in place) and
@@ -88,6 +96,10 @@ use crate::Real;
 use crate::linalg::cholesky;
 use crate::real::real;
 
+mod pattern;
+
+use pattern::{RowPattern, gather_dot};
+
 /// Solver settings; [`Settings::default`] picks values for the scalar.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings<T> {
@@ -107,6 +119,11 @@ pub struct Settings<T> {
     pub proximal_tolerance: T,
     /// Cap on proximal iterations.
     pub max_proximal_iterations: usize,
+    /// Whether products with the rows of `A` visit only their non-zeros when
+    /// that pays: `H` diagonal (so that `A R⁻¹` keeps `A`'s pattern) and at
+    /// most a third of `A` non-zero. The results agree with the dense
+    /// products to rounding.
+    pub sparse_rows: bool,
 }
 
 impl<T: Real> Default for Settings<T> {
@@ -124,6 +141,7 @@ impl<T: Real> Default for Settings<T> {
             proximal_weight: pick(1e-6, 1e-3),
             proximal_tolerance: pick(1e-12, 1e-6),
             max_proximal_iterations: 2000,
+            sparse_rows: true,
         }
     }
 }
@@ -300,6 +318,12 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     eps: T,
     /// Whether `H` is diagonal (then so are `R` and `R⁻¹`).
     diagonal: bool,
+    /// The non-zeros of `A`'s rows, kept while `H` is diagonal and
+    /// `settings.sparse_rows` is set.
+    pattern: RowPattern<M, N>,
+    /// Whether the products with `M`'s rows follow `pattern` (each bound row
+    /// is then one entry, `1 / L_ii`); `general_columns` is not formed.
+    sparse: bool,
     /// `v0 = R⁻ᵀ f` of the current solve.
     v0: SVector<T, N>,
     /// The signed shifted bound `b_i` of each working-set entry (see
@@ -358,6 +382,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             bound_rows_ready: false,
             eps: T::zero(),
             diagonal: false,
+            pattern: RowPattern::empty(),
+            sparse: false,
             v0: SVector::zeros(),
             ws_bound: SVector::zeros(),
             fwd: SVector::zeros(),
@@ -429,12 +455,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         h: &SMatrix<T, N, N>,
         a: &SMatrix<T, M, N>,
     ) -> Result<(), QpError> {
-        if let Some((i, j)) = first_not_finite(h) {
-            return Err(QpError::NotFinite(QpData::Hessian(i, j)));
-        }
-        if let Some((i, j)) = first_not_finite(a) {
-            return Err(QpError::NotFinite(QpData::Rows(i, j)));
-        }
+        nonzeros_if_finite(h).map_err(|(i, j)| QpError::NotFinite(QpData::Hessian(i, j)))?;
+        nonzeros_if_finite(a).map_err(|(i, j)| QpError::NotFinite(QpData::Rows(i, j)))?;
         let scale = h.as_slice().iter().fold(T::zero(), |m, x| m.max(x.abs()));
         let sym_tol = T::default_epsilon() * real(64.0) * scale.max(T::one());
         for i in 0..N {
@@ -475,9 +497,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// [`QpSolver::update_matrices`] when only the constraints moved); the
     /// working set is kept.
     pub fn update_rows(&mut self, a: &SMatrix<T, M, N>) -> Result<(), QpError> {
-        if let Some((i, j)) = first_not_finite(a) {
-            return Err(QpError::NotFinite(QpData::Rows(i, j)));
-        }
+        nonzeros_if_finite(a).map_err(|(i, j)| QpError::NotFinite(QpData::Rows(i, j)))?;
         self.set_rows(a);
         Ok(())
     }
@@ -489,7 +509,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     ///
     /// An edit that leaves a non-finite entry is refused, naming the entry;
     /// as the previous `A` is gone, [`QpSolver::solve`] then answers
-    /// [`Status::InvalidData`] until the rows are set again.
+    /// [`Status::InvalidData`] until the rows are set again. An edit that
+    /// keeps `A`'s non-zeros within their pattern keeps the pattern (see
+    /// [`Settings::sparse_rows`]) and rewrites only those entries of `M`.
     ///
     /// ```
     /// use ergo_core::qp::{QpSolver, Settings, Status};
@@ -516,32 +538,77 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// ```
     pub fn edit_rows(&mut self, edit: impl FnOnce(&mut SMatrix<T, M, N>)) -> Result<(), QpError> {
         edit(&mut self.a);
-        if let Some((i, j)) = first_not_finite(&self.a) {
+        let nonzeros = nonzeros_if_finite(&self.a).map_err(|(i, j)| {
             self.rows_refused = true;
-            return Err(QpError::NotFinite(QpData::Rows(i, j)));
+            QpError::NotFinite(QpData::Rows(i, j))
+        })?;
+        // The common edit keeps the pattern: the rows of `M` are rewritten on
+        // it and as many of its entries are non-zero as in all of `A`.
+        // Otherwise the pattern grew: it is found again.
+        let kept = self.sparse
+            && pattern_rows(
+                &self.a,
+                &self.chol_inv_diag,
+                &self.pattern,
+                &mut self.general_rows,
+            ) == nonzeros;
+        if !kept {
+            if self.sparse {
+                self.analyse_rows();
+            }
+            self.form_rows();
         }
         self.rows_changed();
         Ok(())
     }
 
-    /// Stores `A` and proceeds as [`QpSolver::rows_changed`].
+    /// Stores `A`, finds its pattern, forms the rows of `M` and proceeds as
+    /// [`QpSolver::rows_changed`].
     fn set_rows(&mut self, a: &SMatrix<T, M, N>) {
         self.a = *a;
+        self.analyse_rows();
+        self.form_rows();
         self.rows_changed();
     }
 
-    /// Forms the rows of `M` of the stored `A`, `(A R⁻¹)ᵀ`, and
-    /// refactorises the working set, whose factorisation depends on them.
+    /// Finds the pattern of the stored `A` and whether the products follow
+    /// it: `H` diagonal (so that `A R⁻¹` has `A`'s pattern), sparse rows
+    /// allowed, and at most a third of `A` non-zero.
+    fn analyse_rows(&mut self) {
+        self.sparse = false;
+        if self.diagonal && self.settings.sparse_rows {
+            self.pattern.set(&self.a);
+            self.sparse = self.pattern.sparser_than(1, 3);
+        }
+    }
+
+    /// Forms the rows of `M` of the stored `A`, `(A R⁻¹)ᵀ`: with the sparse
+    /// rows on the pattern only (the other entries zero).
+    fn form_rows(&mut self) {
+        if self.sparse {
+            self.general_rows = SMatrix::zeros();
+            pattern_rows(
+                &self.a,
+                &self.chol_inv_diag,
+                &self.pattern,
+                &mut self.general_rows,
+            );
+        } else {
+            general_rows(
+                &self.a,
+                &self.chol,
+                &self.chol_inv_diag,
+                self.diagonal,
+                &mut self.general_columns,
+                &mut self.general_rows,
+            );
+        }
+    }
+
+    /// Refactorises the working set, whose factorisation depends on the
+    /// rows of `M`.
     fn rows_changed(&mut self) {
         self.rows_refused = false;
-        general_rows(
-            &self.a,
-            &self.chol,
-            &self.chol_inv_diag,
-            self.diagonal,
-            &mut self.general_columns,
-            &mut self.general_rows,
-        );
         let kept = self.len;
         self.len = 0;
         self.in_bound = [false; N];
@@ -551,6 +618,13 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             let _ = self.push(c, s, eq);
         }
         self.info = Info::default();
+    }
+
+    /// Whether the products with the rows of `A` visit only their non-zeros
+    /// (see [`Settings::sparse_rows`]). Decided when `A` is set; an
+    /// [`QpSolver::edit_rows`] that leaves the pattern decides again.
+    pub fn sparse_rows(&self) -> bool {
+        self.sparse
     }
 
     /// The settings.
@@ -655,7 +729,56 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
 
     /// `m_c · v0`: how far the change of variables moves constraint `c`.
     fn shift(&self, c: Constraint) -> T {
-        dot(self.row(c), &self.v0.data.0[0])
+        self.row_dot(c, &self.v0.data.0[0])
+    }
+
+    /// The indices of the non-zeros of `m_c` if the products with it follow
+    /// them (sparse rows, and few non-zeros in this one).
+    fn support(&self, c: Constraint) -> Option<&[u16]> {
+        if !self.sparse {
+            return None;
+        }
+        match c {
+            Constraint::Bound(i) => Some(self.pattern.diagonal(i)),
+            Constraint::Row(i) => self.pattern.sparse_row(i),
+        }
+    }
+
+    /// `m_c · b`, over `m_c`'s non-zeros when it is sparse.
+    fn row_dot(&self, c: Constraint, b: &[T; N]) -> T {
+        match self.support(c) {
+            Some(index) => gather_dot(index, self.row(c), b),
+            None => dot(self.row(c), b),
+        }
+    }
+
+    /// `m_a · m_b`, over the non-zeros of the sparser of the two.
+    fn pair_dot(&self, a: Constraint, b: Constraint) -> T {
+        let (ra, rb) = (self.row(a), self.row(b));
+        match (self.support(a), self.support(b)) {
+            (Some(ia), Some(ib)) if ib.len() < ia.len() => gather_dot(ib, rb, ra),
+            (Some(index), _) => gather_dot(index, ra, rb),
+            (None, Some(index)) => gather_dot(index, rb, ra),
+            (None, None) => dot(ra, rb),
+        }
+    }
+
+    /// `v −= w m_c`, over `m_c`'s non-zeros when it is sparse.
+    fn take_row(&self, c: Constraint, w: T, v: &mut SVector<T, N>) {
+        let row = self.row(c);
+        match self.support(c) {
+            Some(index) => {
+                for &k in index {
+                    let k = usize::from(k);
+                    v[k] -= w * row[k];
+                }
+            }
+            None => {
+                for (vk, &mk) in v.as_mut_slice().iter_mut().zip(row) {
+                    *vk -= w * mk;
+                }
+            }
+        }
     }
 
     /// A row of `M = [R⁻¹; A R⁻¹]`: a contiguous column of the stored rows.
@@ -697,11 +820,10 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// linearly dependent on `W`.
     fn push(&mut self, c: Constraint, s: T, eq: bool) -> Result<(), SVector<T, N>> {
         let n = self.len;
-        let mj = self.row(c);
         let mut y = SVector::<T, N>::zeros();
         for i in 0..n {
             let (ci, si, _) = self.ws[i];
-            y[i] = dot(self.row(ci), mj) * (si * s);
+            y[i] = self.pair_dot(ci, c) * (si * s);
         }
         self.forward_solve(&mut y);
         if n >= N {
@@ -709,7 +831,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         }
         // The new row of L, `y_i / d_i`, stored ahead: row n is outside the
         // factorisation until `len` grows, so a refusal leaves it unused.
-        let norm = dot(mj, mj);
+        let norm = self.pair_dot(c, c);
         let mut d = norm;
         for i in 0..n {
             let lni = y[i] * self.d_inv[i];
@@ -931,10 +1053,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             let mut v = SVector::<T, N>::zeros();
             for i in 0..n {
                 let (c, s, _) = self.ws[i];
-                let coefficient = self.lambda[i] * s;
-                for (vk, &mk) in v.as_mut_slice().iter_mut().zip(self.row(c)) {
-                    *vk -= coefficient * mk;
-                }
+                self.take_row(c, self.lambda[i] * s, &mut v);
             }
             let u = v - v0;
             last = Some(u);
@@ -1026,11 +1145,10 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// `Σ α_i b_i`.
     fn equality_consistent(&self, c: Constraint) -> bool {
         let n = self.len;
-        let mc = self.row(c);
         let mut g = SVector::<T, N>::zeros();
         for i in 0..n {
             let (ci, si, _) = self.ws[i];
-            g[i] = dot(self.row(ci), mc) * si;
+            g[i] = self.pair_dot(ci, c) * si;
         }
         let alpha = self.ldl_solve(&g);
         let mut b = T::zero();
@@ -1061,7 +1179,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// primal point `u = R x` (and `x`, current when bounds are finite), with
     /// the sign of its violated side. `A x = (A R⁻¹) u` is one product by the
     /// stored columns of `A R⁻¹` (every row's value at once, four columns
-    /// per pass), so `x` itself is not needed for the rows.
+    /// per pass), so `x` itself is not needed for the rows; with the sparse
+    /// rows, a product over the non-zeros of each row outside `W`.
     fn most_violated(&self, u: &SVector<T, N>, tol: T) -> Option<(Constraint, T)> {
         let mut worst: Option<(Constraint, T, T)> = None;
         let mut consider = |c: Constraint, value: T, lo: T, hi: T| {
@@ -1084,7 +1203,17 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 );
             }
         }
-        let values = columns_times(&self.general_columns, u);
+        let values = if self.sparse {
+            SVector::from_fn(|i, _| {
+                if self.in_row[i] {
+                    T::zero()
+                } else {
+                    self.row_dot(Constraint::Row(i), &u.data.0[0])
+                }
+            })
+        } else {
+            columns_times(&self.general_columns, u)
+        };
         for i in 0..M {
             if !self.in_row[i] {
                 consider(
@@ -1133,7 +1262,15 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         for (c, l) in self.multipliers() {
             match c {
                 Constraint::Bound(i) => g[i] += l,
-                Constraint::Row(i) => g += self.a.row(i).transpose() * l,
+                Constraint::Row(i) => match self.support(c) {
+                    Some(index) => {
+                        for &k in index {
+                            let k = usize::from(k);
+                            g[k] += self.a[(i, k)] * l;
+                        }
+                    }
+                    None => g += self.a.row(i).transpose() * l,
+                },
             }
         }
         info.primal_residual = primal;
@@ -1207,26 +1344,59 @@ fn lower_inverse<T: Real, const N: usize>(l: &SMatrix<T, N, N>, inv: &mut SMatri
     }
 }
 
-/// The first non-finite entry of `m` (column by column), if any. The common
-/// all-finite case is one vectorised pass: `x · 0` is zero for every finite
-/// `x` and NaN otherwise.
-fn first_not_finite<T: Real, const R: usize, const C: usize>(
+/// The number of non-zeros of `m`, or its first non-finite entry (column by
+/// column). The common all-finite case is one vectorised pass: `x · 0` is
+/// zero for every finite `x` and NaN otherwise.
+fn nonzeros_if_finite<T: Real, const R: usize, const C: usize>(
     m: &SMatrix<T, R, C>,
-) -> Option<(usize, usize)> {
+) -> Result<usize, (usize, usize)> {
     let entries = m.as_slice();
     let (head, tail) = entries.split_at(entries.len() - entries.len() % 4);
+    // The count in `T` (exact to 2^24 entries in f32) vectorises with the
+    // check.
     let mut acc = [T::zero(); 4];
+    let mut count = [T::zero(); 4];
     for c in head.chunks_exact(4) {
         for k in 0..4 {
             acc[k] += c[k] * T::zero();
+            count[k] += if c[k] != T::zero() {
+                T::one()
+            } else {
+                T::zero()
+            };
         }
     }
     let rest = tail.iter().fold(T::zero(), |s, &x| s + x * T::zero());
     if (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest == T::zero() {
-        return None;
+        let head_count: f64 = ((count[0] + count[1]) + (count[2] + count[3]))
+            .to_subset()
+            .unwrap_or(0.0);
+        let tail_count = tail.iter().filter(|&&x| x != T::zero()).count();
+        return Ok(head_count as usize + tail_count);
     }
-    let k = entries.iter().position(|x| !x.is_finite())?;
-    Some((k % R, k / R))
+    let k = entries.iter().position(|x| !x.is_finite()).unwrap_or(0);
+    Err((k % R, k / R))
+}
+
+/// The rows of `A R⁻¹` for a diagonal `R`, `a_ik / L_kk`, on `A`'s pattern
+/// (into `rows`, transposed; the other entries are left as they are).
+/// Returns how many of the pattern's entries of `A` are non-zero.
+fn pattern_rows<T: Real, const N: usize, const M: usize>(
+    a: &SMatrix<T, M, N>,
+    inv_diag: &SVector<T, N>,
+    pattern: &RowPattern<M, N>,
+    rows: &mut SMatrix<T, N, M>,
+) -> usize {
+    let mut nonzeros = 0;
+    for (i, row) in rows.data.0.iter_mut().enumerate() {
+        for &k in pattern.row(i) {
+            let k = usize::from(k);
+            let x = a.data.0[k][i];
+            nonzeros += usize::from(x != T::zero());
+            row[k] = x * inv_diag[k];
+        }
+    }
+    nonzeros
 }
 
 /// `A R⁻¹ = A L⁻ᵀ` into `columns` and its transpose into `rows`, without
