@@ -435,7 +435,9 @@ pub mod fuzz {
 
     /// Decodes a QP with 4 variables and 3 rows from little-endian f64s
     /// (missing bytes are zero; `H` is symmetrised), solves it, warm-solves a
-    /// perturbed linear term, and checks that a status is always set.
+    /// perturbed linear term, then new rows written by `edit_rows` (zeros
+    /// make the sparse row products likely), and checks that a status is
+    /// always set.
     pub fn qp(data: &[u8]) {
         let mut next = floats(data);
         let h = SMatrix::<f64, 4, 4>::from_fn(|_, _| next());
@@ -447,12 +449,17 @@ pub mod fuzz {
         let bl = SVector::<f64, 3>::from_fn(|_, _| next());
         let bu = SVector::<f64, 3>::from_fn(|_, _| next());
         let drift = SVector::<f64, 4>::from_fn(|_, _| next());
+        let edited = SMatrix::<f64, 3, 4>::from_fn(|_, _| next());
         if let Ok(mut solver) = QpSolver::new(&h, &f, &l, &u, &a, &bl, &bu, Settings::default()) {
             let status = solver.solve();
             assert_ne!(status, Status::Unsolved);
             if solver.update_linear(&(f + drift), &l, &u, &bl, &bu).is_ok() {
                 assert_ne!(solver.solve(), Status::Unsolved);
             }
+            let edit = solver.edit_rows(|rows| *rows = edited);
+            let status = solver.solve();
+            assert_ne!(status, Status::Unsolved);
+            assert_eq!(edit.is_err(), status == Status::InvalidData);
         }
     }
 
