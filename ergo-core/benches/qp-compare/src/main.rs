@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, ZeroConeT};
-use ergo_core::handload::{Contact, HandLoad, HandLoad4, HandLoad8};
+use ergo_core::handload::{Contact, HandLoad};
 use ergo_core::qp::{QpSolver, Settings, Status};
 use ergo_tests::random_qp::{Rng, generate};
 use nalgebra::{Isometry3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
@@ -408,106 +408,165 @@ fn box_contacts() -> ([Contact<f64>; 8], Isometry3<f64>) {
     (contacts, pose)
 }
 
+/// One timed solve: its time (µs), its iterations, and its solution to
+/// compare with the reference (`Ok(None)`: solved, not compared; `Err`:
+/// failed).
+type Outcome = (f64, usize, Result<Option<Vec<f64>>, ()>);
+type Step<'a> = (&'static str, Box<dyn FnMut() -> Outcome + 'a>);
+
+/// Solves per solver in each turn of [`interleaved`].
+const BLOCK: usize = 50;
+
+/// Times `steps` in turns of [`BLOCK`] solves each, round-robin until each
+/// has `repeats`, so that the shared machine's slow periods fall on every
+/// solver alike and the ratios within a run hold (timed one solver after
+/// another, a slow period can fall on one of them only). Within a turn a
+/// solver keeps its data in cache, as a controller solving every cycle
+/// does.
+fn interleaved(case: &str, mut steps: Vec<Step<'_>>, reference: &[f64], repeats: usize) -> Vec<Row> {
+    let mut rows: Vec<Row> = steps
+        .iter()
+        .map(|(solver, _)| Row { case: case.into(), solver, times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 })
+        .collect();
+    for _ in 0..repeats.div_ceil(BLOCK) {
+        for ((_, step), row) in steps.iter_mut().zip(&mut rows) {
+            for _ in 0..BLOCK {
+                    let (t, iterations, outcome) = step();
+                row.times.push(t);
+                row.iterations.push(iterations);
+                match outcome {
+                    Ok(Some(x)) => row.error = row.error.max(rel_error(&x, reference)),
+                    Ok(None) => {}
+                    Err(()) => row.failures += 1,
+                }
+            }
+        }
+    }
+    rows
+}
+
+fn micros(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e6
+}
+
 fn hand_load(repeats: usize) -> (Vec<Row>, Vec<Dense>) {
     let (contacts, pose) = box_contacts();
     let four: [Contact<f64>; 4] = core::array::from_fn(|i| contacts[i]);
-    let mut rows = Vec::new();
-    let mut dense_problems = Vec::new();
-    for (case, k) in [("hand load, 4 contacts", 4usize), ("hand load, 8 contacts", 8)] {
-        let mut r = Row { case: case.into(), solver: "ergo f64", times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 };
-        let mut reference = Vec::new();
-        let mut d = None;
-        for _ in 0..repeats {
+    let (mut rows, d4) = hand_load_case::<4, 12, 22>("hand load, 4 contacts", &pose, &four, repeats);
+    let (rows8, d8) = hand_load_case::<8, 24, 38>("hand load, 8 contacts", &pose, &contacts, repeats);
+    rows.extend(rows8);
+    (rows, vec![d4, d8])
+}
+
+/// Every solver on the hand-load problem of a 10 kg box held at
+/// `contacts`, interleaved; the reference is ergo's solution.
+fn hand_load_case<const K: usize, const N: usize, const M: usize>(
+    case: &str,
+    pose: &Isometry3<f64>,
+    contacts: &[Contact<f64>; K],
+    repeats: usize,
+) -> (Vec<Row>, Dense) {
+    let build = |mass: f64| HandLoad::<f64, K, N, M>::new(pose, &Vector3::zeros(), mass, 9.81, contacts).expect("problem");
+    let mut first = build(10.0);
+    first.solve().expect("balanced");
+    let d = Dense::from_ergo(first.solver());
+    let reference: Vec<f64> = first.solver().solution().iter().copied().collect();
+    let solution = |x: &SVector<f64, N>| x.iter().copied().collect::<Vec<_>>();
+    let steps: Vec<Step<'_>> = vec![
+        ("ergo f64 HandLoad (built each time: new, solve)", Box::new(move || {
             let t = Instant::now();
-            let (ok, x, it) = if k == 4 {
-                let mut p = HandLoad4::new(&pose, &Vector3::zeros(), 10.0, 9.81, &four).expect("problem");
-                let out = p.solve();
-                d.get_or_insert_with(|| Dense::from_ergo(p.solver()));
-                (out.is_ok(), p.solver().solution().iter().copied().collect::<Vec<_>>(), p.solver().info().iterations)
-            } else {
-                let mut p = HandLoad8::new(&pose, &Vector3::zeros(), 10.0, 9.81, &contacts).expect("problem");
-                let out = p.solve();
-                d.get_or_insert_with(|| Dense::from_ergo(p.solver()));
-                (out.is_ok(), p.solver().solution().iter().copied().collect::<Vec<_>>(), p.solver().info().iterations)
-            };
-            r.times.push(t.elapsed().as_secs_f64() * 1e6);
-            r.iterations.push(it);
-            if !ok { r.failures += 1; }
-            reference = x;
-        }
-        let d = d.expect("problem");
-        rows.push(r);
-        for warm in [false, true] {
-            rows.push(if k == 4 {
-                hand_load_in_place::<4, 12, 22>(case, &pose, &four, &reference, repeats, warm)
-            } else {
-                hand_load_in_place::<8, 24, 38>(case, &pose, &contacts, &reference, repeats, warm)
-            });
-        }
-        rows.push(clarabel_in_place(case, &d, &reference, repeats));
-        let others = others_cold(case, std::iter::repeat_n((d.clone(), reference), repeats));
-        rows.extend(others);
-        dense_problems.push(d);
-    }
-    (rows, dense_problems)
+            let mut p = build(10.0);
+            let ok = p.solve().is_ok();
+            let time = micros(t);
+            (time, p.solver().info().iterations, if ok { Ok(Some(solution(p.solver().solution()))) } else { Err(()) })
+        })),
+        ("ergo f64 HandLoad (cold in place: reset, update, solve)", hand_load_in_place(build(12.0), pose, contacts, false)),
+        ("ergo f64 HandLoad (update in place, warm; 10/12 kg)", hand_load_in_place(build(12.0), pose, contacts, true)),
+        ("ergo f64 QpSolver (data set in place: reset, edit_rows, update_linear, solve)", qp_in_place::<N, M>(&d)),
+        ("Clarabel (update_A, update_b in place)", clarabel_in_place(&d)),
+        ("Clarabel (built each time)", Box::new(|| {
+            let t = Instant::now();
+            let (x, it, ok) = clarabel_solve(&d);
+            (micros(t), it, if ok { Ok(Some(x)) } else { Err(()) })
+        })),
+        ("OSQP (built each time)", Box::new(|| {
+            let t = Instant::now();
+            let (x, it, ok) = osqp_result(osqp_problem(&d).solve());
+            (micros(t), it, if ok { Ok(Some(x)) } else { Err(()) })
+        })),
+        ("QuadProg++ (built each time)", Box::new(|| {
+            let t = Instant::now();
+            let (x, ok) = quadprog_solve(&d);
+            (micros(t), 0, if ok { Ok(Some(x)) } else { Err(()) })
+        })),
+    ];
+    let rows = interleaved(case, steps, &reference, repeats);
+    (rows, d.clone())
 }
 
 /// The hand-load problem rebuilt in place (`HandLoad::update`) in one
 /// preallocated workspace. Cold: the working set dropped before every
 /// solve (`reset`), the 10 kg box each time. Warm: the box's mass
 /// alternating 10 kg / 12 kg so that every solve has new data, warm from
-/// the previous contact state. The error is taken on the 10 kg solves
-/// against the solution of the problem built each time.
-fn hand_load_in_place<const K: usize, const N: usize, const M: usize>(
-    case: &str,
-    pose: &Isometry3<f64>,
-    contacts: &[Contact<f64>; K],
-    reference: &[f64],
-    repeats: usize,
+/// the previous contact state; the 10 kg solves are compared.
+fn hand_load_in_place<'a, const K: usize, const N: usize, const M: usize>(
+    problem: HandLoad<f64, K, N, M>,
+    pose: &'a Isometry3<f64>,
+    contacts: &'a [Contact<f64>; K],
     warm: bool,
-) -> Row {
-    let solver = if warm { "ergo f64 (update in place, warm; 10/12 kg)" } else { "ergo f64 (cold in place: reset, update, solve)" };
-    let mut r = Row { case: case.into(), solver, times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 };
-    let mut p = Box::new(HandLoad::<f64, K, N, M>::new(pose, &Vector3::zeros(), 12.0, 9.81, contacts).expect("problem"));
+) -> Box<dyn FnMut() -> Outcome + 'a> {
+    let mut p = Box::new(problem);
     let _ = p.solve();
-    for i in 0..repeats {
-        let mass = if warm && i % 2 == 1 { 12.0 } else { 10.0 };
+    let mut round = 0usize;
+    Box::new(move || {
+        round += 1;
+        let mass = if warm && round % 2 == 0 { 12.0 } else { 10.0 };
         let t = Instant::now();
         if !warm {
             p.reset();
         }
         let ok = p.update(pose, &Vector3::zeros(), mass, 9.81, contacts).is_ok() && p.solve().is_ok();
-        r.times.push(t.elapsed().as_secs_f64() * 1e6);
-        r.iterations.push(p.solver().info().iterations);
-        if !ok {
-            r.failures += 1;
-        }
-        if mass == 10.0 {
-            let x = p.solver().solution();
-            let scale = 1.0 + reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let err = x.iter().zip(reference).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
-            r.error = r.error.max(err);
-        }
-    }
-    r
+        let time = micros(t);
+        let x = (mass == 10.0).then(|| p.solver().solution().iter().copied().collect());
+        (time, p.solver().info().iterations, if ok { Ok(x) } else { Err(()) })
+    })
+}
+
+/// ergo's solver on the problem's data as Clarabel gets it in place: one
+/// preallocated workspace; each solve drops the working set (`reset`),
+/// writes the rows (`edit_rows`, which keeps `A`'s pattern when the new
+/// rows stay inside it, as Clarabel's `update_A` requires), sets the
+/// linear term and bounds (`update_linear`) and solves cold. Unlike the
+/// `HandLoad` rows, no contact geometry is computed.
+fn qp_in_place<'a, const N: usize, const M: usize>(d: &Dense) -> Box<dyn FnMut() -> Outcome + 'a> {
+    let h = SMatrix::<f64, N, N>::from_fn(|i, j| d.h[i][j]);
+    let a = SMatrix::<f64, M, N>::from_fn(|i, j| d.a[i][j]);
+    let vector = |v: &[f64]| SVector::<f64, N>::from_column_slice(v);
+    let rows = |v: &[f64]| SVector::<f64, M>::from_column_slice(v);
+    let (f, xl, xu, bl, bu) = (vector(&d.f), vector(&d.xl), vector(&d.xu), rows(&d.bl), rows(&d.bu));
+    let mut ws = Box::new(QpSolver::new(&h, &f, &xl, &xu, &a, &bl, &bu, Settings::default()).expect("ergo"));
+    Box::new(move || {
+        let t = Instant::now();
+        ws.reset();
+        let ok = ws.edit_rows(|rows| rows.copy_from(&a)).is_ok() && ws.update_linear(&f, &xl, &xu, &bl, &bu).is_ok() && ws.solve() == Status::Solved;
+        let time = micros(t);
+        (time, ws.info().iterations, if ok { Ok(Some(ws.solution().iter().copied().collect())) } else { Err(()) })
+    })
 }
 
 /// Clarabel on one solver, its data set in place before every solve
 /// (`update_A`, `update_b`; the same box each time), as ergo's cold in
 /// place: the comparison for a controller that keeps its solver.
-fn clarabel_in_place(case: &str, d: &Dense, reference: &[f64], repeats: usize) -> Row {
-    let mut r = Row { case: case.into(), solver: "Clarabel (update_A, update_b in place)", times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 };
+fn clarabel_in_place<'a>(d: &Dense) -> Box<dyn FnMut() -> Outcome + 'a> {
     let (mut s, c) = clarabel_solver(d, updatable());
-    for _ in 0..repeats {
+    Box::new(move || {
         let t = Instant::now();
         let updated = s.update_A(&c.a).is_ok() && s.update_b(&c.b).is_ok();
         s.solve();
-        r.times.push(t.elapsed().as_secs_f64() * 1e6);
+        let time = micros(t);
         let (x, it, ok) = clarabel_result(&s);
-        r.iterations.push(it);
-        if ok && updated { r.error = r.error.max(rel_error(&x, reference)); } else { r.failures += 1; }
-    }
-    r
+        (time, it, if ok && updated { Ok(Some(x)) } else { Err(()) })
+    })
 }
 
 fn problem_json(d: &Dense) -> serde_json::Value {
