@@ -455,8 +455,12 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         h: &SMatrix<T, N, N>,
         a: &SMatrix<T, M, N>,
     ) -> Result<(), QpError> {
-        nonzeros_if_finite(h).map_err(|(i, j)| QpError::NotFinite(QpData::Hessian(i, j)))?;
-        nonzeros_if_finite(a).map_err(|(i, j)| QpError::NotFinite(QpData::Rows(i, j)))?;
+        if let Some((i, j)) = first_not_finite(h) {
+            return Err(QpError::NotFinite(QpData::Hessian(i, j)));
+        }
+        if let Some((i, j)) = first_not_finite(a) {
+            return Err(QpError::NotFinite(QpData::Rows(i, j)));
+        }
         let scale = h.as_slice().iter().fold(T::zero(), |m, x| m.max(x.abs()));
         let sym_tol = T::default_epsilon() * real(64.0) * scale.max(T::one());
         for i in 0..N {
@@ -497,7 +501,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// [`QpSolver::update_matrices`] when only the constraints moved); the
     /// working set is kept.
     pub fn update_rows(&mut self, a: &SMatrix<T, M, N>) -> Result<(), QpError> {
-        nonzeros_if_finite(a).map_err(|(i, j)| QpError::NotFinite(QpData::Rows(i, j)))?;
+        if let Some((i, j)) = first_not_finite(a) {
+            return Err(QpError::NotFinite(QpData::Rows(i, j)));
+        }
         self.set_rows(a);
         Ok(())
     }
@@ -538,26 +544,31 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// ```
     pub fn edit_rows(&mut self, edit: impl FnOnce(&mut SMatrix<T, M, N>)) -> Result<(), QpError> {
         edit(&mut self.a);
-        let nonzeros = nonzeros_if_finite(&self.a).map_err(|(i, j)| {
-            self.rows_refused = true;
-            QpError::NotFinite(QpData::Rows(i, j))
-        })?;
-        // The common edit keeps the pattern: the rows of `M` are rewritten on
-        // it and as many of its entries are non-zero as in all of `A`.
-        // Otherwise the pattern grew: it is found again.
-        let kept = self.sparse
-            && pattern_rows(
+        // The common edit keeps the pattern: every non-zero of `A` (a NaN or
+        // an infinity counts as one) lies on it when as many of the
+        // pattern's entries are non-zero as in all of `A`; the rows of `M`
+        // are rewritten on it and those entries checked finite.
+        if self.sparse {
+            let (inside, finite) = pattern_rows(
                 &self.a,
                 &self.chol_inv_diag,
                 &self.pattern,
                 &mut self.general_rows,
-            ) == nonzeros;
-        if !kept {
-            if self.sparse {
-                self.analyse_rows();
+            );
+            if finite && inside == nonzeros(&self.a) {
+                self.rows_changed();
+                return Ok(());
             }
-            self.form_rows();
         }
+        if let Some((i, j)) = first_not_finite(&self.a) {
+            self.rows_refused = true;
+            return Err(QpError::NotFinite(QpData::Rows(i, j)));
+        }
+        // The pattern grew (or there is none): it is found again.
+        if self.sparse {
+            self.analyse_rows();
+        }
+        self.form_rows();
         self.rows_changed();
         Ok(())
     }
@@ -1344,21 +1355,36 @@ fn lower_inverse<T: Real, const N: usize>(l: &SMatrix<T, N, N>, inv: &mut SMatri
     }
 }
 
-/// The number of non-zeros of `m`, or its first non-finite entry (column by
-/// column). The common all-finite case is one vectorised pass: `x · 0` is
-/// zero for every finite `x` and NaN otherwise.
-fn nonzeros_if_finite<T: Real, const R: usize, const C: usize>(
+/// The first non-finite entry of `m` (column by column), if any. The common
+/// all-finite case is one vectorised pass: `x · 0` is zero for every finite
+/// `x` and NaN otherwise.
+fn first_not_finite<T: Real, const R: usize, const C: usize>(
     m: &SMatrix<T, R, C>,
-) -> Result<usize, (usize, usize)> {
+) -> Option<(usize, usize)> {
     let entries = m.as_slice();
     let (head, tail) = entries.split_at(entries.len() - entries.len() % 4);
-    // The count in `T` (exact to 2^24 entries in f32) vectorises with the
-    // check.
     let mut acc = [T::zero(); 4];
-    let mut count = [T::zero(); 4];
     for c in head.chunks_exact(4) {
         for k in 0..4 {
             acc[k] += c[k] * T::zero();
+        }
+    }
+    let rest = tail.iter().fold(T::zero(), |s, &x| s + x * T::zero());
+    if (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest == T::zero() {
+        return None;
+    }
+    let k = entries.iter().position(|x| !x.is_finite())?;
+    Some((k % R, k / R))
+}
+
+/// The number of entries of `m` that are not zero (NaN included), counted
+/// in `T` (exact to 2^24 entries in f32) so that it vectorises.
+fn nonzeros<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> usize {
+    let entries = m.as_slice();
+    let (head, tail) = entries.split_at(entries.len() - entries.len() % 4);
+    let mut count = [T::zero(); 4];
+    for c in head.chunks_exact(4) {
+        for k in 0..4 {
             count[k] += if c[k] != T::zero() {
                 T::one()
             } else {
@@ -1366,37 +1392,34 @@ fn nonzeros_if_finite<T: Real, const R: usize, const C: usize>(
             };
         }
     }
-    let rest = tail.iter().fold(T::zero(), |s, &x| s + x * T::zero());
-    if (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest == T::zero() {
-        let head_count: f64 = ((count[0] + count[1]) + (count[2] + count[3]))
-            .to_subset()
-            .unwrap_or(0.0);
-        let tail_count = tail.iter().filter(|&&x| x != T::zero()).count();
-        return Ok(head_count as usize + tail_count);
-    }
-    let k = entries.iter().position(|x| !x.is_finite()).unwrap_or(0);
-    Err((k % R, k / R))
+    let head_count: f64 = ((count[0] + count[1]) + (count[2] + count[3]))
+        .to_subset()
+        .unwrap_or(0.0);
+    head_count as usize + tail.iter().filter(|&&x| x != T::zero()).count()
 }
 
 /// The rows of `A R⁻¹` for a diagonal `R`, `a_ik / L_kk`, on `A`'s pattern
 /// (into `rows`, transposed; the other entries are left as they are).
-/// Returns how many of the pattern's entries of `A` are non-zero.
+/// Returns how many of the pattern's entries of `A` are non-zero, and
+/// whether they are all finite.
 fn pattern_rows<T: Real, const N: usize, const M: usize>(
     a: &SMatrix<T, M, N>,
     inv_diag: &SVector<T, N>,
     pattern: &RowPattern<M, N>,
     rows: &mut SMatrix<T, N, M>,
-) -> usize {
+) -> (usize, bool) {
     let mut nonzeros = 0;
+    let mut check = T::zero();
     for (i, row) in rows.data.0.iter_mut().enumerate() {
         for &k in pattern.row(i) {
             let k = usize::from(k);
             let x = a.data.0[k][i];
             nonzeros += usize::from(x != T::zero());
+            check += x * T::zero();
             row[k] = x * inv_diag[k];
         }
     }
-    nonzeros
+    (nonzeros, check == T::zero())
 }
 
 /// `A R⁻¹ = A L⁻ᵀ` into `columns` and its transpose into `rows`, without

@@ -179,3 +179,31 @@ fn edits_that_keep_grow_or_fill_the_pattern_solve_as_a_new_solver() {
     }
     assert!(solved >= 150, "{solved} of 180 edited problems solved");
 }
+
+#[test]
+fn a_non_finite_edit_on_or_off_the_pattern_is_refused_and_named() {
+    use ergo_core::qp::{QpData, QpError};
+    let mut rng = Rng(3);
+    let p = sparse_problem(&mut rng, 0.12);
+    let mut qp = solver(&p, true);
+    assert!(qp.sparse_rows());
+    let on = (0..M * N)
+        .map(|k| (k % M, k / M))
+        .find(|&(i, j)| p.a[(i, j)] != 0.0)
+        .expect("a non-zero");
+    let off = (0..M * N)
+        .map(|k| (k % M, k / M))
+        .find(|&(i, j)| p.a[(i, j)] == 0.0)
+        .expect("a zero");
+    for ((i, j), bad) in [(on, f64::NAN), (off, f64::INFINITY), (off, f64::NAN)] {
+        let edit = qp.edit_rows(|a| {
+            *a = p.a;
+            a[(i, j)] = bad;
+        });
+        assert_eq!(edit, Err(QpError::NotFinite(QpData::Rows(i, j))));
+        assert_eq!(qp.solve(), Status::InvalidData);
+    }
+    qp.edit_rows(|a| *a = p.a).expect("finite rows");
+    assert!(qp.sparse_rows());
+    assert!(agree(&mut qp, &mut solver(&p, false), "after the refusals"));
+}

@@ -548,7 +548,7 @@ fn qp_in_place<'a, const N: usize, const M: usize>(d: &Dense) -> Box<dyn FnMut()
     Box::new(move || {
         let t = Instant::now();
         ws.reset();
-        let ok = ws.edit_rows(|rows| rows.copy_from(&a)).is_ok() && ws.update_linear(&f, &xl, &xu, &bl, &bu).is_ok() && ws.solve() == Status::Solved;
+        let ok = ws.edit_rows(|rows| *rows = a).is_ok() && ws.update_linear(&f, &xl, &xu, &bl, &bu).is_ok() && ws.solve() == Status::Solved;
         let time = micros(t);
         (time, ws.info().iterations, if ok { Ok(Some(ws.solution().iter().copied().collect())) } else { Err(()) })
     })
