@@ -1254,16 +1254,12 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// `A x`.
     fn finish(&self, info: &mut Info<T>) -> SVector<T, M> {
         let x = &self.x;
-        let mut primal = T::zero();
-        for i in 0..N {
-            primal = primal.max(self.lower[i] - x[i]).max(x[i] - self.upper[i]);
-        }
         let ax = columns_times(&self.a, x);
-        for i in 0..M {
-            primal = primal
-                .max(self.row_lower[i] - ax[i])
-                .max(ax[i] - self.row_upper[i]);
-        }
+        let primal = largest_violation(&self.lower, x, &self.upper).max(largest_violation(
+            &self.row_lower,
+            &ax,
+            &self.row_upper,
+        ));
         let hx = if self.diagonal {
             self.h.diagonal().component_mul(x)
         } else {
@@ -1289,6 +1285,21 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         info.objective = (x.dot(&hx) * real(0.5)) + self.f.dot(x);
         ax
     }
+}
+
+/// `max_i max(l_i − v_i, v_i − u_i, 0)`, in four interleaved maxima (one
+/// running maximum would chain every comparison on the one before).
+fn largest_violation<T: Real, const K: usize>(
+    lower: &SVector<T, K>,
+    value: &SVector<T, K>,
+    upper: &SVector<T, K>,
+) -> T {
+    let mut worst = [T::zero(); 4];
+    for i in 0..K {
+        let excess = (lower[i] - value[i]).max(value[i] - upper[i]);
+        worst[i % 4] = worst[i % 4].max(excess);
+    }
+    (worst[0].max(worst[1])).max(worst[2].max(worst[3]))
 }
 
 /// Infinity helpers for a generic scalar.
