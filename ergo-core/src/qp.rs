@@ -52,11 +52,14 @@
 //!
 //! **Sparse rows.** With a diagonal `H`, `A R⁻¹` has `A`'s non-zero pattern;
 //! when at most a third of `A` is non-zero (the hand-load QP's friction rows
-//! have two entries each), the pattern is kept and the products with rows
-//! of a quarter of `N` non-zeros or fewer visit only those (dot products in
-//! the working set's factorisation, the primal point, the row values of
-//! each iterate), and a bound row is its one entry `1 / L_ii`. Denser rows
-//! keep the vectorised dense products. See [`Settings::sparse_rows`].
+//! have two entries each), the pattern is kept and the dot products with
+//! rows of a quarter of `N` non-zeros or fewer visit only those (in the
+//! working set's factorisation and the row values of each iterate), and a
+//! bound row is its one entry `1 / L_ii`. Denser rows keep the vectorised
+//! dense products, and so do the sums over rows (the primal point, the
+//! dual residual): scattering a sparse row's few entries into a sum, loads
+//! and stores at addresses known only at run time, measured slower on
+//! x86-64 than the dense axpy. See [`Settings::sparse_rows`].
 //!
 //! Updates: [`QpSolver::update_linear`] (new `f` and bounds, factors kept),
 //! [`QpSolver::update_rows`] (new `A`, `H`'s factor kept),
@@ -774,24 +777,6 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         }
     }
 
-    /// `v −= w m_c`, over `m_c`'s non-zeros when it is sparse.
-    fn take_row(&self, c: Constraint, w: T, v: &mut SVector<T, N>) {
-        let row = self.row(c);
-        match self.support(c) {
-            Some(index) => {
-                for &k in index {
-                    let k = usize::from(k);
-                    v[k] -= w * row[k];
-                }
-            }
-            None => {
-                for (vk, &mk) in v.as_mut_slice().iter_mut().zip(row) {
-                    *vk -= w * mk;
-                }
-            }
-        }
-    }
-
     /// A row of `M = [R⁻¹; A R⁻¹]`: a contiguous column of the stored rows.
     fn row(&self, c: Constraint) -> &[T; N] {
         match c {
@@ -1060,11 +1045,15 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 continue;
             }
             self.lambda = star;
-            // Primal point v = −Σ λ_i s_i m_i.
+            // Primal point v = −Σ λ_i s_i m_i, by dense axpys even for the
+            // sparse rows (see the module's notes on sparse rows).
             let mut v = SVector::<T, N>::zeros();
             for i in 0..n {
                 let (c, s, _) = self.ws[i];
-                self.take_row(c, self.lambda[i] * s, &mut v);
+                let coefficient = self.lambda[i] * s;
+                for (vk, &mk) in v.as_mut_slice().iter_mut().zip(self.row(c)) {
+                    *vk -= coefficient * mk;
+                }
             }
             let u = v - v0;
             last = Some(u);
@@ -1269,15 +1258,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         for (c, l) in self.multipliers() {
             match c {
                 Constraint::Bound(i) => g[i] += l,
-                Constraint::Row(i) => match self.support(c) {
-                    Some(index) => {
-                        for &k in index {
-                            let k = usize::from(k);
-                            g[k] += self.a[(i, k)] * l;
-                        }
-                    }
-                    None => g += self.a.row(i).transpose() * l,
-                },
+                Constraint::Row(i) => g += self.a.row(i).transpose() * l,
             }
         }
         info.primal_residual = primal;
