@@ -152,6 +152,13 @@ fn updatable() -> DefaultSettings<f64> {
     DefaultSettings { presolve_enable: false, input_sparse_dropzeros: false, ..DefaultSettings::default() }
 }
 
+/// Clarabel's gap and feasibility tolerances tightened from 1e-8 to 1e-12,
+/// for a comparison nearer ergo's accuracy (its default solution is 1e-9
+/// from the active-set one).
+fn tight(settings: DefaultSettings<f64>) -> DefaultSettings<f64> {
+    DefaultSettings { tol_gap_abs: 1e-12, tol_gap_rel: 1e-12, tol_feas: 1e-12, ..settings }
+}
+
 fn clarabel_result(s: &DefaultSolver<f64>) -> (Vec<f64>, usize, bool) {
     let ok = matches!(s.solution.status, clarabel::solver::SolverStatus::Solved);
     (s.solution.x.clone(), s.info.iterations as usize, ok)
@@ -483,7 +490,8 @@ fn hand_load_case<const K: usize, const N: usize, const M: usize>(
         ("ergo f64 HandLoad (cold in place: reset, update, solve)", hand_load_in_place(build(12.0), pose, contacts, false)),
         ("ergo f64 HandLoad (update in place, warm; 10/12 kg)", hand_load_in_place(build(12.0), pose, contacts, true)),
         ("ergo f64 QpSolver (data set in place: reset, edit_rows, update_linear, solve)", qp_in_place::<N, M>(&d)),
-        ("Clarabel (update_A, update_b in place)", clarabel_in_place(&d)),
+        ("Clarabel (update_A, update_b in place)", clarabel_in_place(&d, updatable())),
+        ("Clarabel (in place, tolerances 1e-12)", clarabel_in_place(&d, tight(updatable()))),
         ("Clarabel (built each time)", Box::new(|| {
             let t = Instant::now();
             let (x, it, ok) = clarabel_solve(&d);
@@ -557,8 +565,8 @@ fn qp_in_place<'a, const N: usize, const M: usize>(d: &Dense) -> Box<dyn FnMut()
 /// Clarabel on one solver, its data set in place before every solve
 /// (`update_A`, `update_b`; the same box each time), as ergo's cold in
 /// place: the comparison for a controller that keeps its solver.
-fn clarabel_in_place<'a>(d: &Dense) -> Box<dyn FnMut() -> Outcome + 'a> {
-    let (mut s, c) = clarabel_solver(d, updatable());
+fn clarabel_in_place<'a>(d: &Dense, settings: DefaultSettings<f64>) -> Box<dyn FnMut() -> Outcome + 'a> {
+    let (mut s, c) = clarabel_solver(d, settings);
     Box::new(move || {
         let t = Instant::now();
         let updated = s.update_A(&c.a).is_ok() && s.update_b(&c.b).is_ok();
