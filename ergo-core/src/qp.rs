@@ -63,7 +63,8 @@
 //!
 //! Updates: [`QpSolver::update_linear`] (new `f` and bounds, factors kept),
 //! [`QpSolver::update_rows`] (new `A`, `H`'s factor kept),
-//! [`QpSolver::edit_rows`] (the same, `A` edited in place) and
+//! [`QpSolver::edit_rows`] (the same, `A` edited in place),
+//! [`QpSolver::update_row_values`] (new values on `A`'s pattern) and
 //! [`QpSolver::update_matrices`] (new `H` and `A`). Each keeps the working
 //! set, and a solve warm-starts from it; [`QpSolver::reset`] drops it for a
 //! cold solve. Every loop has a cap; the solver never panics on bad data:
@@ -572,6 +573,72 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             self.analyse_rows();
         }
         self.form_rows();
+        self.rows_changed();
+        Ok(())
+    }
+
+    /// New values for the entries of `A` on its kept pattern, `a_ij =
+    /// value(i, j)`, the other entries staying zero (Clarabel's `update_A`
+    /// on a fixed pattern): with the sparse rows (see
+    /// [`QpSolver::sparse_rows`]) `value` is asked for the pattern's entries
+    /// only, and nothing else has to be checked; otherwise (and after a
+    /// refused edit, which may have left entries off the pattern) for every
+    /// entry, as [`QpSolver::edit_rows`] writing all of `A`. The working set
+    /// is kept.
+    ///
+    /// A non-finite value is refused, naming its entry; as `A` is then
+    /// partly written, [`QpSolver::solve`] answers [`Status::InvalidData`]
+    /// until the rows are set again.
+    ///
+    /// ```
+    /// use ergo_core::qp::{QpSolver, Settings, Status};
+    /// use nalgebra::{SMatrix, SVector};
+    ///
+    /// // min ½‖x‖² − Σ x  s.t.  x₀ + x₁ ≤ 1, x₂ ≤ 0.5, x₃ − x₄ ≤ 0.2, …
+    /// let mut a = SMatrix::<f64, 3, 12>::zeros();
+    /// a[(0, 0)] = 1.0;
+    /// a[(0, 1)] = 1.0;
+    /// a[(1, 2)] = 1.0;
+    /// a[(2, 3)] = 1.0;
+    /// a[(2, 4)] = -1.0;
+    /// let inf = SVector::<f64, 12>::repeat(f64::INFINITY);
+    /// let mut qp = QpSolver::new(
+    ///     &SMatrix::identity(),
+    ///     &SVector::repeat(-1.0),
+    ///     &-inf,
+    ///     &inf,
+    ///     &a,
+    ///     &SVector::repeat(f64::NEG_INFINITY),
+    ///     &SVector::from([1.0, 0.5, 0.2]),
+    ///     Settings::default(),
+    /// )?;
+    /// assert!(qp.sparse_rows());
+    /// // Twice the first row's weights: 2 x₀ + 2 x₁ ≤ 1.
+    /// qp.update_row_values(|i, j| if i == 0 { 2.0 } else { a[(i, j)] })?;
+    /// assert_eq!(qp.solve(), Status::Solved);
+    /// assert!((qp.solution()[0] - 0.25).abs() < 1e-12);
+    /// # Ok::<(), ergo_core::qp::QpError>(())
+    /// ```
+    pub fn update_row_values(
+        &mut self,
+        mut value: impl FnMut(usize, usize) -> T,
+    ) -> Result<(), QpError> {
+        if !self.sparse || self.rows_refused {
+            return self.edit_rows(|a| *a = SMatrix::from_fn(&mut value));
+        }
+        let inv_diag = &self.chol_inv_diag;
+        for (i, row) in self.general_rows.data.0.iter_mut().enumerate() {
+            for &k in self.pattern.row(i) {
+                let k = usize::from(k);
+                let x = value(i, k);
+                if !x.is_finite() {
+                    self.rows_refused = true;
+                    return Err(QpError::NotFinite(QpData::Rows(i, k)));
+                }
+                self.a.data.0[k][i] = x;
+                row[k] = x * inv_diag[k];
+            }
+        }
         self.rows_changed();
         Ok(())
     }

@@ -436,8 +436,9 @@ pub mod fuzz {
     /// Decodes a QP with 4 variables and 3 rows from little-endian f64s
     /// (missing bytes are zero; `H` is symmetrised), solves it, warm-solves a
     /// perturbed linear term, then new rows written by `edit_rows` (zeros
-    /// make the sparse row products likely), and checks that a status is
-    /// always set.
+    /// make the sparse row products likely) and new values on their
+    /// pattern (`update_row_values`), and checks that a status is always
+    /// set.
     pub fn qp(data: &[u8]) {
         let mut next = floats(data);
         let h = SMatrix::<f64, 4, 4>::from_fn(|_, _| next());
@@ -460,6 +461,10 @@ pub mod fuzz {
             let status = solver.solve();
             assert_ne!(status, Status::Unsolved);
             assert_eq!(edit.is_err(), status == Status::InvalidData);
+            let values = solver.update_row_values(|i, j| edited[(i, j)] * drift[j]);
+            let status = solver.solve();
+            assert_ne!(status, Status::Unsolved);
+            assert_eq!(values.is_err(), status == Status::InvalidData);
         }
     }
 

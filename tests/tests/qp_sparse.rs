@@ -207,3 +207,80 @@ fn a_non_finite_edit_on_or_off_the_pattern_is_refused_and_named() {
     assert!(qp.sparse_rows());
     assert!(agree(&mut qp, &mut solver(&p, false), "after the refusals"));
 }
+
+#[test]
+fn new_values_on_the_pattern_solve_as_a_new_solver() {
+    use ergo_core::qp::{QpData, QpError};
+    let mut rng = Rng(29);
+    for trial in 0..60 {
+        let p = sparse_problem(&mut rng, 0.12);
+        let mut qp = solver(&p, true);
+        assert_eq!(qp.solve(), Status::Solved);
+        let wobble: Rows = SMatrix::from_fn(|_, _| 1.0 + 0.01 * rng.normal());
+        let a = p.a.component_mul(&wobble);
+        let mut asked = 0;
+        qp.update_row_values(|i, j| {
+            asked += 1;
+            a[(i, j)]
+        })
+        .expect("finite values");
+        let nonzeros = p.a.iter().filter(|x| **x != 0.0).count();
+        assert_eq!(asked, nonzeros, "trial {trial}: asked off the pattern");
+        assert!(qp.sparse_rows());
+        let moved = Sparse { a, ..p };
+        assert_eq!(qp.problem().4, &a, "trial {trial}: A as given");
+        agree(
+            &mut qp,
+            &mut solver(&moved, false),
+            &format!("trial {trial}"),
+        );
+    }
+    // A non-finite value is refused and named; the next values are asked
+    // for every entry, and solve as given.
+    let p = sparse_problem(&mut rng, 0.12);
+    let mut qp = solver(&p, true);
+    let (i0, j0) = (0..M * N)
+        .map(|k| (k % M, k / M))
+        .find(|&(i, j)| p.a[(i, j)] != 0.0)
+        .expect("a non-zero");
+    let refused = qp.update_row_values(|i, j| {
+        if (i, j) == (i0, j0) {
+            f64::NAN
+        } else {
+            p.a[(i, j)]
+        }
+    });
+    assert_eq!(refused, Err(QpError::NotFinite(QpData::Rows(i0, j0))));
+    assert_eq!(qp.solve(), Status::InvalidData);
+    let mut asked = 0;
+    qp.update_row_values(|i, j| {
+        asked += 1;
+        p.a[(i, j)]
+    })
+    .expect("finite values");
+    assert_eq!(asked, M * N);
+    assert!(agree(&mut qp, &mut solver(&p, false), "after the refusal"));
+}
+
+#[test]
+fn new_values_with_dense_products_are_asked_for_every_entry() {
+    let mut rng = Rng(41);
+    let mut p = sparse_problem(&mut rng, 0.1);
+    p.h[(0, 1)] = 0.1;
+    p.h[(1, 0)] = 0.1;
+    let mut qp = solver(&p, true);
+    assert!(!qp.sparse_rows());
+    let a: Rows = SMatrix::from_fn(|i, j| p.a[(i, j)] * (1.0 + 0.01 * ((i + j) as f64).sin()));
+    let mut asked = 0;
+    qp.update_row_values(|i, j| {
+        asked += 1;
+        a[(i, j)]
+    })
+    .expect("finite values");
+    assert_eq!(asked, M * N);
+    assert!(agree(
+        &mut qp,
+        &mut solver(&Sparse { a, ..p }, false),
+        "dense"
+    ));
+}

@@ -489,7 +489,7 @@ fn hand_load_case<const K: usize, const N: usize, const M: usize>(
         })),
         ("ergo f64 HandLoad (cold in place: reset, update, solve)", hand_load_in_place(build(12.0), pose, contacts, false)),
         ("ergo f64 HandLoad (update in place, warm; 10/12 kg)", hand_load_in_place(build(12.0), pose, contacts, true)),
-        ("ergo f64 QpSolver (data set in place: reset, edit_rows, update_linear, solve)", qp_in_place::<N, M>(&d)),
+        ("ergo f64 QpSolver (data set in place: reset, update_row_values, update_linear, solve)", qp_in_place::<N, M>(&d)),
         ("Clarabel (update_A, update_b in place)", clarabel_in_place(&d, updatable())),
         ("Clarabel (in place, tolerances 1e-12)", clarabel_in_place(&d, tight(updatable()))),
         ("Clarabel (built each time)", Box::new(|| {
@@ -542,8 +542,8 @@ fn hand_load_in_place<'a, const K: usize, const N: usize, const M: usize>(
 
 /// ergo's solver on the problem's data as Clarabel gets it in place: one
 /// preallocated workspace; each solve drops the working set (`reset`),
-/// writes the rows (`edit_rows`, which keeps `A`'s pattern when the new
-/// rows stay inside it, as Clarabel's `update_A` requires), sets the
+/// sets the values of `A`'s non-zeros on its pattern (`update_row_values`,
+/// as Clarabel's `update_A` takes them for a fixed pattern), sets the
 /// linear term and bounds (`update_linear`) and solves cold. Unlike the
 /// `HandLoad` rows, no contact geometry is computed.
 fn qp_in_place<'a, const N: usize, const M: usize>(d: &Dense) -> Box<dyn FnMut() -> Outcome + 'a> {
@@ -556,7 +556,7 @@ fn qp_in_place<'a, const N: usize, const M: usize>(d: &Dense) -> Box<dyn FnMut()
     Box::new(move || {
         let t = Instant::now();
         ws.reset();
-        let ok = ws.edit_rows(|rows| *rows = a).is_ok() && ws.update_linear(&f, &xl, &xu, &bl, &bu).is_ok() && ws.solve() == Status::Solved;
+        let ok = ws.update_row_values(|i, j| a[(i, j)]).is_ok() && ws.update_linear(&f, &xl, &xu, &bl, &bu).is_ok() && ws.solve() == Status::Solved;
         let time = micros(t);
         (time, ws.info().iterations, if ok { Ok(Some(ws.solution().iter().copied().collect())) } else { Err(()) })
     })
