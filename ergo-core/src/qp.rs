@@ -238,8 +238,9 @@ pub enum Status {
     MaxProximalIterations,
     /// A factorisation broke down (e.g. rounding made a pivot negative).
     NumericalError,
-    /// The last [`QpSolver::edit_rows`] left a non-finite entry in `A`:
-    /// there is no problem to solve until the rows are set again.
+    /// The last [`QpSolver::edit_rows`] or [`QpSolver::update_row_values`]
+    /// left a non-finite entry in `A`: there is no problem to solve until
+    /// the rows are set again.
     InvalidData,
 }
 
@@ -313,8 +314,9 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     general_columns: SMatrix<T, M, N>,
     /// Whether some bound on `x` is finite.
     bounded: bool,
-    /// Whether the last [`QpSolver::edit_rows`] was refused (`A` then holds
-    /// the refused edit, and nothing is solved until it is replaced).
+    /// Whether the last [`QpSolver::edit_rows`] or
+    /// [`QpSolver::update_row_values`] was refused (`A` then holds the
+    /// refused values, and nothing is solved until they are replaced).
     rows_refused: bool,
     /// Whether `bound_rows` holds `L⁻¹` of the current factor.
     bound_rows_ready: bool,
