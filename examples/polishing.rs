@@ -11,21 +11,22 @@
 //! Run with `cargo run -p ergo-examples --bin polishing`.
 
 use ergo_core::Error;
-use ergo_core::anthropometry::{Anthropometry, Sex};
-use ergo_core::cop::Stance;
-use ergo_core::environment::Environment;
-use ergo_core::kinematics::{Kinematics, Posture};
-use ergo_core::load::{HandLoads, Tool};
-use ergo_core::model::{BodyModel, Side};
-use ergo_core::muscle::ArmMuscles;
-use ergo_core::optimal_posture::{
+use ergo_core::assess::muscle::ArmMuscles;
+use ergo_core::assess::workspace::{ArmRange, DEFAULT_GRID, scan};
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::environment::Environment;
+use ergo_core::body::kinematics::{Kinematics, Posture};
+use ergo_core::body::model::BodyModel;
+use ergo_core::body::presets::arm;
+use ergo_core::body::presets::{sagittal, whole_body};
+use ergo_core::decide::optimal_posture::{
     ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start, TorqueLimits,
 };
-use ergo_core::overloading::{Overloading, overloading_torques};
-use ergo_core::presets::arm;
-use ergo_core::presets::{sagittal, whole_body};
-use ergo_core::sesc::Sesc;
-use ergo_core::workspace::{ArmRange, DEFAULT_GRID, scan};
+use ergo_core::observe::cop::Stance;
+use ergo_core::observe::load::{HandLoads, Tool};
+use ergo_core::observe::overloading::{Overloading, overloading_torques};
+use ergo_core::observe::sesc::Sesc;
 use nalgebra::{SVector, Vector3};
 
 /// Named arm postures: (name, shoulder flexion, elbow flexion) in degrees.

@@ -8,11 +8,11 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ergo_core::contact_force::external_wrench;
-use ergo_core::impedance::{
+use ergo_core::robot::contact_force::external_wrench;
+use ergo_core::robot::impedance::{
     Impedance, ImpedanceGains, ImpedanceInput, cartesian_inertia, damping_matrix,
 };
-use ergo_core::trajectory::PoseTrajectory;
+use ergo_core::robot::trajectory::PoseTrajectory;
 use ergo_core::{Real, real};
 use nalgebra::{Isometry3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 

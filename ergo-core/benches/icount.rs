@@ -8,11 +8,12 @@
 use std::hint::black_box;
 
 use ergo_core::Real;
-use ergo_core::anthropometry::{Anthropometry, Sex};
-use ergo_core::cop::Stance;
-use ergo_core::kinematics::{Jacobian, Kinematics};
-use ergo_core::model::{BodyModel, Side};
-use ergo_core::presets::{sagittal, whole_body};
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::kinematics::{Jacobian, Kinematics};
+use ergo_core::body::model::BodyModel;
+use ergo_core::body::presets::{sagittal, whole_body};
+use ergo_core::observe::cop::Stance;
 use ergo_core::real;
 use nalgebra::{SVector, Vector3};
 
@@ -140,7 +141,7 @@ const POSTURE: [&str; 6] = [
 ];
 
 fn run_posture<T: Real>(kernel: &str) {
-    use ergo_core::presets::{sagittal, whole_body};
+    use ergo_core::body::presets::{sagittal, whole_body};
     use workloads::posture::*;
     let s = Setup::<T, { sagittal::JOINTS }>::sagittal();
     let mut opt = optimizer::<T, { sagittal::JOINTS }, SAGITTAL_ROWS>();
@@ -167,7 +168,7 @@ fn run_posture<T: Real>(kernel: &str) {
         }
         "report" => {
             let line = |name: &str,
-                        st: ergo_core::optimal_posture::Status,
+                        st: ergo_core::decide::optimal_posture::Status,
                         it: usize,
                         ev: usize,
                         f0: T,

@@ -7,7 +7,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ergo_core::iiwa::{Iiwa14, IkSettings};
+use ergo_core::robot::iiwa::{Iiwa14, IkSettings};
 use ergo_core::{Real, real};
 use nalgebra::{Isometry3, SVector, Vector3};
 

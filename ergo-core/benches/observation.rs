@@ -10,11 +10,12 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ergo_core::Real;
-use ergo_core::anthropometry::{Anthropometry, Sex};
-use ergo_core::cop::Stance;
-use ergo_core::kinematics::{Jacobian, Kinematics};
-use ergo_core::model::{BodyModel, Side};
-use ergo_core::presets::{sagittal, whole_body};
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::kinematics::{Jacobian, Kinematics};
+use ergo_core::body::model::BodyModel;
+use ergo_core::body::presets::{sagittal, whole_body};
+use ergo_core::observe::cop::Stance;
 use ergo_core::real;
 use nalgebra::Vector3;
 

@@ -10,8 +10,8 @@ use std::hint::black_box;
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 use ergo_core::Real;
-use ergo_core::optimal_posture::{Optimizer, Problem};
-use ergo_core::presets::{sagittal, whole_body};
+use ergo_core::body::presets::{sagittal, whole_body};
+use ergo_core::decide::optimal_posture::{Optimizer, Problem};
 
 mod workloads;
 use workloads::posture::*;

@@ -2,7 +2,7 @@
 
 use core::fmt;
 
-use crate::model::Side;
+use crate::body::Side;
 
 /// The input an [`Error`] refers to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -7,49 +7,28 @@
 //! scalar ([`Real`]: `f32` for Cortex-M4F boards, `f64` elsewhere) and sized
 //! by const generics. Kernels do no I/O and read no clock.
 //!
-//! # The observation layer (kim2021 §2, kim2019 eq. 2-7)
+//! # Layers
 //!
-//! | step | module |
-//! |---|---|
-//! | segment masses, lengths and CoMs from body mass, stature and sex (de Leva 1996, Drillis–Contini) | [`anthropometry`] |
-//! | kinematic trees on a floating base, and two presets (five-joint sagittal, 23-joint whole body) | [`model`], [`presets`] |
-//! | forward kinematics, Jacobians, CoM and CoM Jacobian, gravity and static torques | [`kinematics`] |
-//! | SESC CoM (eq. 2) and its tool extension (eq. 4) | [`sesc`] |
-//! | SESC identification from calibration poses (eq. 3) and pose selection | [`identification`] |
-//! | CoP (eq. 1), the balancing ground reaction and its split between the feet | [`cop`] |
-//! | Kalman filter of the CoM velocity and acceleration | [`kalman`] |
-//! | support polygon, its signed distance and half-planes (eq. 14) | [`polygon`] |
-//! | tools and interaction wrenches at the hands | [`load`] |
-//! | overloading joint torques ΔΓ (eq. 6-8) | [`overloading`] |
+//! The folders are the layers of the data flow, in the order a control cycle
+//! runs them; an equation is found in the layer of what it computes, under the
+//! name of the quantity.
 //!
-//! # Capacity, decision and anticipation
+//! | layer | what it holds | papers |
+//! |---|---|---|
+//! | [`body`] | anthropometric tables, kinematic trees and their two presets, forward kinematics, Jacobians, CoM, gravity | de Leva 1996, kim2021 §2.2 |
+//! | [`observe`] | SESC CoM and its identification, CoP and its Kalman filter, support polygon, hand loads, overloading torques ΔΓ | kim2021 eq. 1-8 |
+//! | [`assess`] | manipulability ellipsoids, the Hill-muscle arm and muscular manipulability, the workspace scan, fatigue and endurance | peternel2021 eq. 7-12, kim2021 eq. 16-18 |
+//! | [`decide`] | the active-set QP, the hand-load QP, the ergonomic posture optimiser | vanderspaa2020 eq. 1, kim2021 eq. 9-15, 19 |
+//! | [`robot`] | LBR iiwa 14 kinematics and dynamics, Cartesian impedance, trajectories, retargeting, the push detector, the hand-over target, the task state machine | kim2019 eq. 8-10, Fig. 4; kim2021 §3.2 |
+//! | [`math`] | the scalar trait, Cholesky, triangular solves, least squares and the one-sided Jacobi SVD every layer shares | |
 //!
-//! | step | module |
-//! |---|---|
-//! | manipulability and its velocity and force ellipsoids (peternel2021 eq. 10-12) | [`manipulability`] |
-//! | the ten-muscle Hill arm and muscular manipulability (kim2021 eq. 16-18) | [`muscle`] |
-//! | the workspace scan of the capacity ratio and its lookup map | [`workspace`] |
-//! | arm joint fatigue and endurance time (peternel2021 eq. 7-9) | [`fatigue`] |
-//! | the allocation-free dual active-set QP | [`qp`] |
-//! | the hand-load QP (vanderspaa2020 eq. 1, Table II) | [`handload`] |
-//! | ergonomic posture optimisation, SQP over the QP (kim2021 eq. 9-15, 19) | [`optimal_posture`] |
-//!
-//! # Robot-side control (kim2019)
-//!
-//! | step | module |
-//! |---|---|
-//! | LBR iiwa 14 R820 kinematics, dynamics and inverse kinematics (kim2019's torque-controlled arm) | [`iiwa`] |
-//! | Cartesian impedance with double-diagonalisation damping and a null-space posture task (kim2019 eq. 8-10) | [`impedance`] |
-//! | quintic rest-to-rest pose trajectories | [`trajectory`] |
-//! | retargeting after a worker displacement (dead zone, delay) | [`retarget`] |
-//! | external end-effector wrench through the pseudo-inverse of Jᵀ, and the push detector | [`contact_force`] |
-//! | the robot's part target from the optimised posture (kim2021 §3.2) | [`handover`] |
-//! | the task state machine of kim2019 Fig. 4, with its reaction to each fault | [`task`] |
+//! The crate root re-exports the types every layer uses: [`Error`], [`Input`],
+//! [`Real`], [`real`] and [`Side`].
 //!
 //! # Conventions
 //!
 //! SI units; world and base frames right-handed with x forward, y left, z up;
-//! gravity along −z ([`environment::Environment`]). Generalised velocities
+//! gravity along −z ([`body::environment::Environment`]). Generalised velocities
 //! are `[ẋ0, ω0, q̇]` with the base velocities in world axes.
 //!
 //! Bad input never panics: constructors and kernels return an [`Error`]
@@ -58,15 +37,15 @@
 //! # Example: the overloading torques of a hand-held tool
 //!
 //! ```
-//! use ergo_core::anthropometry::{Anthropometry, Sex};
-//! use ergo_core::cop::Stance;
-//! use ergo_core::environment::Environment;
-//! use ergo_core::kinematics::{Kinematics, Posture};
-//! use ergo_core::load::{HandLoads, Tool};
-//! use ergo_core::model::Side;
-//! use ergo_core::overloading::overloading_torques;
-//! use ergo_core::presets::sagittal;
-//! use ergo_core::sesc::Sesc;
+//! use ergo_core::body::anthropometry::{Anthropometry, Sex};
+//! use ergo_core::observe::cop::Stance;
+//! use ergo_core::body::environment::Environment;
+//! use ergo_core::body::kinematics::{Kinematics, Posture};
+//! use ergo_core::observe::load::{HandLoads, Tool};
+//! use ergo_core::body::Side;
+//! use ergo_core::observe::overloading::overloading_torques;
+//! use ergo_core::body::presets::sagittal;
+//! use ergo_core::observe::sesc::Sesc;
 //! use nalgebra::{SVector, Vector3};
 //!
 //! // The polishing task of kim2021 §4: 75 kg, 1.80 m, a 3.4 kg tool in the right hand.
@@ -86,35 +65,14 @@
 //! # Ok::<(), ergo_core::Error>(())
 //! ```
 
-pub mod anthropometry;
-pub mod contact_force;
-pub mod cop;
-pub mod environment;
+pub mod assess;
+pub mod body;
+pub mod decide;
 pub mod error;
-pub mod fatigue;
-pub mod handload;
-pub mod handover;
-pub mod identification;
-pub mod iiwa;
-pub mod impedance;
-pub mod kalman;
-pub mod kinematics;
-pub mod linalg;
-pub mod load;
-pub mod manipulability;
-pub mod model;
-pub mod muscle;
-pub mod optimal_posture;
-pub mod overloading;
-pub mod polygon;
-pub mod presets;
-pub mod qp;
-mod real;
-pub mod retarget;
-pub mod sesc;
-pub mod task;
-pub mod trajectory;
-pub mod workspace;
+pub mod math;
+pub mod observe;
+pub mod robot;
 
+pub use body::Side;
 pub use error::{Error, Input};
-pub use real::{Real, real};
+pub use math::{Real, real};

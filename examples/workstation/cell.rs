@@ -9,10 +9,10 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use ergo_core::iiwa::{Iiwa14, IkSettings};
-use ergo_core::model::Side;
-use ergo_core::presets::sagittal;
-use ergo_core::task::{GripState, RobotLink, State, Transition};
+use ergo_core::body::Side;
+use ergo_core::body::presets::sagittal;
+use ergo_core::robot::iiwa::{Iiwa14, IkSettings};
+use ergo_core::robot::task::{GripState, RobotLink, State, Transition};
 use ergo_fri::udp::UdpTransport;
 use ergo_fri::{
     Action, Client, ClientCommandMode, CommandMode, Config, Counters, Cycle, HoldReason,
@@ -47,8 +47,8 @@ const HAND_TIMEOUT_MS: u16 = 250;
 const GRASP: i32 = 19_000;
 /// The task at home, waiting for a tool.
 const HOME_WAITING: State = State {
-    phase: ergo_core::task::Phase::Homing,
-    step: ergo_core::task::Step::Waiting,
+    phase: ergo_core::robot::task::Phase::Homing,
+    step: ergo_core::robot::task::Step::Waiting,
 };
 /// Samples logged for the figure, every this many cycles.
 const LOG_EVERY: u64 = 10;
@@ -368,9 +368,9 @@ pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn std::error::Error>> {
         };
         if let Some(c) = command {
             hand_command = match c.grip {
-                ergo_core::task::Grip::Close => HandCommand::Close(GRASP),
-                ergo_core::task::Grip::Open => HandCommand::Open,
-                ergo_core::task::Grip::Keep => hand_command,
+                ergo_core::robot::task::Grip::Close => HandCommand::Close(GRASP),
+                ergo_core::robot::task::Grip::Open => HandCommand::Open,
+                ergo_core::robot::task::Grip::Keep => hand_command,
             };
             log.transitions.extend(c.transition);
         }
@@ -492,7 +492,7 @@ impl Log {
 /// ΔΓ once the worker settled at each optimised target: the mean over the
 /// last second of each `Holding` stretch that follows the plan.
 fn settled(log: &Log, plans: &[Plan]) -> Vec<(usize, SVector<f64, J>)> {
-    use ergo_core::task::{Phase, Step};
+    use ergo_core::robot::task::{Phase, Step};
     let holding =
         |s: &Sample| s.state.phase == Phase::CoManipulation && s.state.step == Step::Holding;
     let mut out = Vec::new();

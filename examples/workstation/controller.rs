@@ -7,30 +7,31 @@
 
 use std::time::Instant;
 
-use ergo_core::anthropometry::Anthropometry;
-use ergo_core::contact_force::{PushDetector, external_wrench};
-use ergo_core::cop::Stance;
-use ergo_core::environment::Environment;
-use ergo_core::handover::robot_target;
-use ergo_core::iiwa::{Iiwa14, IkSettings, IkStatus};
-use ergo_core::impedance::{Impedance, ImpedanceGains, ImpedanceInput};
-use ergo_core::kinematics::{Kinematics, Posture};
-use ergo_core::load::{HandLoads, Tool};
-use ergo_core::model::{BodyModel, Side};
-use ergo_core::muscle::ArmMuscles;
-use ergo_core::optimal_posture::{
+use ergo_core::assess::muscle::ArmMuscles;
+use ergo_core::assess::workspace::{ArmRange, DEFAULT_GRID, scan};
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::Anthropometry;
+use ergo_core::body::environment::Environment;
+use ergo_core::body::kinematics::{Kinematics, Posture};
+use ergo_core::body::model::BodyModel;
+use ergo_core::body::presets::{arm, sagittal};
+use ergo_core::decide::optimal_posture::{
     ArmCapacity, Assessment, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start,
     TorqueLimits,
 };
-use ergo_core::overloading::overloading_torques;
-use ergo_core::presets::{arm, sagittal};
-use ergo_core::retarget::Retarget;
-use ergo_core::sesc::Sesc;
-use ergo_core::task::{
+use ergo_core::observe::cop::Stance;
+use ergo_core::observe::load::{HandLoads, Tool};
+use ergo_core::observe::overloading::overloading_torques;
+use ergo_core::observe::sesc::Sesc;
+use ergo_core::robot::contact_force::{PushDetector, external_wrench};
+use ergo_core::robot::handover::robot_target;
+use ergo_core::robot::iiwa::{Iiwa14, IkSettings, IkStatus};
+use ergo_core::robot::impedance::{Impedance, ImpedanceGains, ImpedanceInput};
+use ergo_core::robot::retarget::Retarget;
+use ergo_core::robot::task::{
     Grip, GripState, Inputs, Motion, RobotLink, State, Step, Target, Task, TaskSettings, Transition,
 };
-use ergo_core::trajectory::PoseTrajectory;
-use ergo_core::workspace::{ArmRange, DEFAULT_GRID, scan};
+use ergo_core::robot::trajectory::PoseTrajectory;
 use ergo_core::{Error, Input};
 use nalgebra::{Isometry3, SVector, Vector3};
 

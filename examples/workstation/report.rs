@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use ergo_core::task::{Phase, State};
+use ergo_core::robot::task::{Phase, State};
 use nalgebra::SVector;
 
 use crate::cell::{Outcome, Sample};

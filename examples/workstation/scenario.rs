@@ -1,9 +1,9 @@
 //! What one run of the cell does: the subject, the script of the worker's
 //! actions, the cell's geometry and the faults to inject.
 
-use ergo_core::anthropometry::{Anthropometry, Sex};
-use ergo_core::handover::WorkspaceBox;
-use ergo_core::task::Poses;
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
+use ergo_core::robot::handover::WorkspaceBox;
+use ergo_core::robot::task::Poses;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 
 /// A window of time (s) in which a fault is injected.

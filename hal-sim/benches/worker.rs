@@ -7,7 +7,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ergo_core::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
 use ergo_hal_sim::worker::{Worker, WorkerConfig};
 use nalgebra::{Vector2, Vector3};
 

@@ -33,7 +33,7 @@
 //!   torque commands over FRI at 500 Hz, "setting the stiffness and
 //!   damping gains of the FRI's default joint impedance controller to
 //!   zeros"), by rigid-body dynamics of [`SimConfig::robot`]
-//!   ([`ergo_core::iiwa::Iiwa14`]):
+//!   ([`ergo_core::robot::iiwa::Iiwa14`]):
 //!   `M(q) q̈ + C(q, q̇) q̇ = τ_cmd + τ_ext − D_f q̇`. The controller
 //!   compensates the gravity of arm and payload internally, as KUKA's does,
 //!   so `g(q)` cancels; `τ_cmd` is the client's additional torque clamped to
@@ -91,7 +91,7 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use ergo_core::iiwa::Iiwa14;
+use ergo_core::robot::iiwa::Iiwa14;
 use ergo_fri::krc::{self, CmdRepr, KrcQuality, KrcState, MsrRepr};
 use ergo_fri::{
     ClientCommandMode, Command, ControlMode, DriveState, Joints, Monitoring, OperationMode,

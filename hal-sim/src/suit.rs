@@ -37,10 +37,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use ergo_core::anthropometry::Anthropometry;
-use ergo_core::kinematics::{Kinematics, Posture};
-use ergo_core::model::{BodyModel, LinkId, Side};
-use ergo_core::presets::whole_body;
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::Anthropometry;
+use ergo_core::body::kinematics::{Kinematics, Posture};
+use ergo_core::body::model::{BodyModel, LinkId};
+use ergo_core::body::presets::whole_body;
 use ergo_mvn::mapping::{WHOLE_BODY, decompose};
 use ergo_mvn::reassembly::split;
 use ergo_mvn::segments::{FINGER_SEGMENTS, JOINT_TABLE, Segment, SegmentKind};
@@ -764,8 +765,8 @@ mod tests {
 
     #[test]
     fn configurations_are_checked() {
-        let a =
-            Anthropometry::de_leva(ergo_core::anthropometry::Sex::Female, 60.0, 1.6).expect("a");
+        let a = Anthropometry::de_leva(ergo_core::body::anthropometry::Sex::Female, 60.0, 1.6)
+            .expect("a");
         let character = |id| Character {
             id,
             name: String::new(),

@@ -83,7 +83,7 @@
 //! [`RANGE`]).
 //!
 //! ```
-//! use ergo_core::anthropometry::{Anthropometry, Sex};
+//! use ergo_core::body::anthropometry::{Anthropometry, Sex};
 //! use ergo_hal_sim::worker::{Worker, WorkerConfig};
 //! use nalgebra::{Vector2, Vector3};
 //!
@@ -101,10 +101,11 @@
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
 
-use ergo_core::anthropometry::Anthropometry;
-use ergo_core::kinematics::{Jacobian, Kinematics, Posture};
-use ergo_core::model::{BodyModel, Side};
-use ergo_core::presets::{sagittal, whole_body};
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::Anthropometry;
+use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture};
+use ergo_core::body::model::BodyModel;
+use ergo_core::body::presets::{sagittal, whole_body};
 use ergo_core::{Error, Input};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector2, Vector3};
 
@@ -887,7 +888,7 @@ pub fn script(worker: SharedWorker) -> Script {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ergo_core::anthropometry::Sex;
+    use ergo_core::body::anthropometry::Sex;
 
     fn worker() -> Worker {
         let a = Anthropometry::de_leva(Sex::Male, 75.0, 1.8).expect("a");

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Reference data for ergo_core::iiwa, computed with Pinocchio.
+"""Reference data for ergo_core::robot::iiwa, computed with Pinocchio.
 
 Builds the LBR iiwa 14 R820 directly through Pinocchio's API (pin.Model,
 addJoint, appendBodyToJoint, addFrame) from the published parameters that

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Reference optima for ergo's posture optimiser (kim2021 eq. 9-15, 19).
 
-The same problem as `ergo_core::optimal_posture`, built independently:
+The same problem as `ergo_core::decide::optimal_posture`, built independently:
 
 - kinematics and joint torques from Pinocchio on the five-joint sagittal
   preset (tests/data/models/sagittal.json) re-rooted at the supporting foot

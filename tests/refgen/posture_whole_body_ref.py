@@ -11,7 +11,7 @@ pelvis-rooted free-flyer):
 - overloading torques from RNEA: gravity minus the transposed Jacobians of
   the ground reactions and of the tool's weight at the right grip, with and
   without the tool (eq. 6-8); the double-support split is ergo's documented
-  lever rule (ergo_core::cop::GroundReaction::balancing), re-implemented here;
+  lever rule (ergo_core::observe::cop::GroundReaction::balancing), re-implemented here;
 - CoP of the loaded body: combined CoM of body and 3.4 kg tool; the support
   polygon: convex hull of both soles' corners at the start, 2 cm margin;
 - muscular manipulability (capacity_ref.muscular) of the right arm's four

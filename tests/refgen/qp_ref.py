@@ -4,7 +4,7 @@
 - 20 random strictly convex QPs (n = 20, m = 40, condition number 1e3,
   10 active rows), min 1/2 x'Hx + f'x s.t. A x <= b.
 - The hand-load QP of vanderspaa2020 eq. 1 (formulated as in
-  ergo-core/src/handload.rs: three force components per contact in the basis
+  ergo-core/src/decide/handload.rs: three force components per contact in the basis
   normal / t1 / t2 with the same tangent rule, the inscribed friction
   pyramid, Table II limits) for a 10 kg box held by 4 and by 8 contacts, and
   a grasp that cannot hold it (every hand on the top face).

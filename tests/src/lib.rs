@@ -6,9 +6,10 @@ pub mod subject {
     //! mean subject (kim2021 §4), a 75 kg, 1.80 m male.
 
     use ergo_core::Error;
-    use ergo_core::anthropometry::{Anthropometry, Sex};
-    use ergo_core::model::{BodyModel, Side};
-    use ergo_core::presets::{arm, sagittal, whole_body};
+    use ergo_core::body::Side;
+    use ergo_core::body::anthropometry::{Anthropometry, Sex};
+    use ergo_core::body::model::BodyModel;
+    use ergo_core::body::presets::{arm, sagittal, whole_body};
 
     /// Body mass (kg).
     pub const MASS: f64 = 75.0;
@@ -42,7 +43,7 @@ pub mod oracle {
     use std::path::PathBuf;
 
     use ergo_core::Real;
-    use ergo_core::kinematics::Posture;
+    use ergo_core::body::kinematics::Posture;
     use nalgebra::{Quaternion, SVector, UnitQuaternion, Vector3};
     use serde::Deserialize;
 
@@ -177,10 +178,10 @@ pub mod oracle {
     }
 
     /// The side named "left" or "right" in an oracle file.
-    pub fn side(name: &str) -> ergo_core::model::Side {
+    pub fn side(name: &str) -> ergo_core::body::Side {
         match name {
-            "left" => ergo_core::model::Side::Left,
-            "right" => ergo_core::model::Side::Right,
+            "left" => ergo_core::body::Side::Left,
+            "right" => ergo_core::body::Side::Right,
             other => panic!("unknown side {other}"),
         }
     }
@@ -234,7 +235,7 @@ pub mod qp {
     //! KKT checks of QP solutions.
 
     use ergo_core::Real;
-    use ergo_core::qp::{Constraint, QpSolver};
+    use ergo_core::decide::qp::{Constraint, QpSolver};
     use nalgebra::{SMatrix, SVector};
 
     /// Asserts the KKT conditions of the solver's solution to `tol` (scaled
@@ -419,7 +420,7 @@ pub mod fuzz {
     //! The bodies of the fuzz targets in `fuzz/`, shared with the stable
     //! replay of their corpora (`tests/tests/fuzz_corpus.rs`).
 
-    use ergo_core::qp::{QpSolver, Settings, Status};
+    use ergo_core::decide::qp::{QpSolver, Settings, Status};
     use nalgebra::{SMatrix, SVector};
 
     /// `data` as little-endian f64s, one per call, zero once it runs out
@@ -473,10 +474,12 @@ pub mod fuzz {
     /// joint vectors, a twist and a time, and runs every control kernel on
     /// them: each must return a value or an error, never panic or hang.
     pub fn control(data: &[u8]) {
-        use ergo_core::contact_force::{PushDetector, external_wrench};
-        use ergo_core::impedance::{Impedance, ImpedanceGains, ImpedanceInput, damping_matrix};
-        use ergo_core::retarget::Retarget;
-        use ergo_core::trajectory::PoseTrajectory;
+        use ergo_core::robot::contact_force::{PushDetector, external_wrench};
+        use ergo_core::robot::impedance::{
+            Impedance, ImpedanceGains, ImpedanceInput, damping_matrix,
+        };
+        use ergo_core::robot::retarget::Retarget;
+        use ergo_core::robot::trajectory::PoseTrajectory;
         use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
         let mut next = floats(data);
@@ -524,10 +527,12 @@ pub mod fuzz {
     /// on them: each must return a value, an error or a status, never panic
     /// or hang.
     pub fn robot(data: &[u8]) {
-        use ergo_core::handover::{WorkspaceBox, robot_target};
-        use ergo_core::iiwa::{Iiwa14, IkSettings};
-        use ergo_core::model::Side;
-        use ergo_core::task::{GripState, Inputs, Poses, RobotLink, Target, Task, TaskSettings};
+        use ergo_core::body::Side;
+        use ergo_core::robot::handover::{WorkspaceBox, robot_target};
+        use ergo_core::robot::iiwa::{Iiwa14, IkSettings};
+        use ergo_core::robot::task::{
+            GripState, Inputs, Poses, RobotLink, Target, Task, TaskSettings,
+        };
         use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
         let mut next = floats(data);
@@ -654,17 +659,20 @@ pub mod posture {
     //! both feet with the right arm raised.
 
     use ergo_core::Real;
-    use ergo_core::anthropometry::{Anthropometry, Sex};
-    use ergo_core::cop::Stance;
-    use ergo_core::kinematics::{Kinematics, Posture};
-    use ergo_core::load::Tool;
-    use ergo_core::model::{BodyModel, Side};
-    use ergo_core::muscle::ArmMuscles;
-    use ergo_core::optimal_posture::{ArmCapacity, CapacityTerm, PartBox, Problem, TorqueLimits};
-    use ergo_core::presets::{arm, sagittal, whole_body};
+    use ergo_core::assess::muscle::ArmMuscles;
+    use ergo_core::assess::workspace::{ArmRange, DEFAULT_GRID, scan};
+    use ergo_core::body::Side;
+    use ergo_core::body::anthropometry::{Anthropometry, Sex};
+    use ergo_core::body::kinematics::{Kinematics, Posture};
+    use ergo_core::body::model::BodyModel;
+    use ergo_core::body::presets::{arm, sagittal, whole_body};
+    use ergo_core::decide::optimal_posture::{
+        ArmCapacity, CapacityTerm, PartBox, Problem, TorqueLimits,
+    };
+    use ergo_core::observe::cop::Stance;
+    use ergo_core::observe::load::Tool;
+    use ergo_core::observe::sesc::Sesc;
     use ergo_core::real;
-    use ergo_core::sesc::Sesc;
-    use ergo_core::workspace::{ArmRange, DEFAULT_GRID, scan};
     use nalgebra::{SVector, Vector3};
 
     /// QP rows of the sagittal problem: 4 support edges, 3 box rows, capacity.

@@ -1,18 +1,19 @@
 //! Bad input gives an error that names the field, and arbitrary floats never panic.
 
-use ergo_core::anthropometry::{Anthropometry, Sex};
-use ergo_core::cop::{GroundReaction, Stance, cop};
-use ergo_core::environment::Environment;
-use ergo_core::identification::{Selection, SescIdentification};
-use ergo_core::kalman::{ComFilter, KalmanSettings};
-use ergo_core::kinematics::{Jacobian, Kinematics, Posture, Wrench};
-use ergo_core::linalg::RankSettings;
-use ergo_core::load::{HandLoads, Tool};
-use ergo_core::model::{BodyModel, LinkId, Side};
-use ergo_core::overloading::{joint_torques, overloading_torques};
-use ergo_core::polygon::SupportPolygon;
-use ergo_core::presets::{sagittal, whole_body};
-use ergo_core::sesc::Sesc;
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::environment::Environment;
+use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture, Wrench};
+use ergo_core::body::model::{BodyModel, LinkId};
+use ergo_core::body::presets::{sagittal, whole_body};
+use ergo_core::math::linalg::RankSettings;
+use ergo_core::observe::cop::{GroundReaction, Stance, cop};
+use ergo_core::observe::identification::{Selection, SescIdentification};
+use ergo_core::observe::kalman::{ComFilter, KalmanSettings};
+use ergo_core::observe::load::{HandLoads, Tool};
+use ergo_core::observe::overloading::{joint_torques, overloading_torques};
+use ergo_core::observe::polygon::SupportPolygon;
+use ergo_core::observe::sesc::Sesc;
 use ergo_core::{Error, Input};
 use ergo_tests::subject;
 use nalgebra::{Quaternion, SVector, UnitQuaternion, Vector2, Vector3};
@@ -342,12 +343,12 @@ proptest! {
 
 mod capacity {
     use super::float;
-    use ergo_core::fatigue::{Fatigue, FatigueParams, calibrate};
-    use ergo_core::kinematics::{Kinematics, Posture};
-    use ergo_core::manipulability::Manipulability;
-    use ergo_core::model::Side;
-    use ergo_core::muscle::{ArmMuscles, muscular_manipulability};
-    use ergo_core::workspace::{ArmRange, CapacityMap, scan};
+    use ergo_core::assess::fatigue::{Fatigue, FatigueParams, calibrate};
+    use ergo_core::assess::manipulability::Manipulability;
+    use ergo_core::assess::muscle::{ArmMuscles, muscular_manipulability};
+    use ergo_core::assess::workspace::{ArmRange, CapacityMap, scan};
+    use ergo_core::body::Side;
+    use ergo_core::body::kinematics::{Kinematics, Posture};
     use ergo_tests::subject;
     use nalgebra::{SMatrix, SVector};
     use proptest::prelude::*;
@@ -372,7 +373,7 @@ mod capacity {
             if let Ok(kin) = Kinematics::compute(&model, &Posture::new(nalgebra::Vector3::zeros(), SVector::from(q))) {
                 let _ = muscular_manipulability(&kin, Side::Right, [0, 1, 2, 3], &muscles);
                 let _ = muscles.forces(&SVector::from(q), &SVector::from_iterator(v.iter().copied().skip(10)));
-                let _ = kin.hand_force_torques(&ergo_core::environment::Environment::default(), Side::Right, &nalgebra::Vector3::new(v[3], v[4], v[5]));
+                let _ = kin.hand_force_torques(&ergo_core::body::environment::Environment::default(), Side::Right, &nalgebra::Vector3::new(v[3], v[4], v[5]));
             }
             let mut kin = Kinematics::new(&model);
             let mut range = ArmRange::sampled();
@@ -398,14 +399,14 @@ mod capacity {
 
 #[test]
 fn posture_optimiser_names_bad_settings_and_problems() {
-    use ergo_core::cop::Stance;
-    use ergo_core::load::Tool;
-    use ergo_core::model::Side;
-    use ergo_core::muscle::ArmMuscles;
-    use ergo_core::optimal_posture::{
+    use ergo_core::assess::muscle::ArmMuscles;
+    use ergo_core::body::Side;
+    use ergo_core::decide::optimal_posture::{
         ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start, TorqueLimits,
     };
-    use ergo_core::sesc::Sesc;
+    use ergo_core::observe::cop::Stance;
+    use ergo_core::observe::load::Tool;
+    use ergo_core::observe::sesc::Sesc;
     let bad = |s: Settings<f64>| Optimizer::<f64, 5, 8>::new(s).err();
     assert_eq!(
         bad(Settings {
@@ -528,11 +529,11 @@ proptest! {
     /// status or an error, never a panic, and a feasible claim holds.
     #[test]
     fn posture_optimiser_never_panics(q in proptest::array::uniform5(-4.0f64..4.0), width in 0.0f64..2.0, margin in 0.0f64..0.3) {
-        use ergo_core::cop::Stance;
-        use ergo_core::load::Tool;
-        use ergo_core::model::Side;
-        use ergo_core::optimal_posture::{Optimizer, Problem, Settings, Start, TorqueLimits};
-        use ergo_core::sesc::Sesc;
+        use ergo_core::observe::cop::Stance;
+        use ergo_core::observe::load::Tool;
+        use ergo_core::body::Side;
+        use ergo_core::decide::optimal_posture::{Optimizer, Problem, Settings, Start, TorqueLimits};
+        use ergo_core::observe::sesc::Sesc;
         let model = subject::sagittal::<f64>().expect("model");
         let sesc = Sesc::from_model(&model);
         let tool = Tool::new(3.4, Vector3::zeros()).expect("tool");

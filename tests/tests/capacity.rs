@@ -6,11 +6,12 @@
 //! (norm-wise).
 
 use ergo_core::Real;
-use ergo_core::environment::Environment;
-use ergo_core::kinematics::{Jacobian, Kinematics, Posture};
-use ergo_core::manipulability::Manipulability;
-use ergo_core::model::{BodyModel, Side};
-use ergo_core::muscle::{ArmMuscles, muscular_manipulability};
+use ergo_core::assess::manipulability::Manipulability;
+use ergo_core::assess::muscle::{ArmMuscles, muscular_manipulability};
+use ergo_core::body::Side;
+use ergo_core::body::environment::Environment;
+use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture};
+use ergo_core::body::model::BodyModel;
 use ergo_tests::oracle::{assert_close, f64_of, load, vec3};
 use ergo_tests::subject;
 use nalgebra::{SMatrix, SVector, Vector3};

@@ -1,7 +1,7 @@
 //! Invariants of the capacity kernels (proptest).
 
-use ergo_core::fatigue::{FULL_FATIGUE, Fatigue, FatigueParams, calibrate};
-use ergo_core::manipulability::Manipulability;
+use ergo_core::assess::fatigue::{FULL_FATIGUE, Fatigue, FatigueParams, calibrate};
+use ergo_core::assess::manipulability::Manipulability;
 use ergo_core::{Error, Input};
 use nalgebra::{SMatrix, SVector};
 use proptest::prelude::*;
@@ -191,9 +191,9 @@ fn calibration_and_bad_input() {
 }
 
 mod muscles {
-    use ergo_core::kinematics::{Kinematics, Posture};
-    use ergo_core::model::Side;
-    use ergo_core::muscle::{ArmMuscles, muscular_manipulability};
+    use ergo_core::assess::muscle::{ArmMuscles, muscular_manipulability};
+    use ergo_core::body::Side;
+    use ergo_core::body::kinematics::{Kinematics, Posture};
     use ergo_core::{Error, Input};
     use ergo_tests::subject;
     use nalgebra::{SVector, Vector3};

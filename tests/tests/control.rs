@@ -7,12 +7,12 @@
 //! (Λ, D, w ≤ 1e-4; wrenches and torques ≤ 1e-3; the quintic 1e-6).
 
 use ergo_core::Real;
-use ergo_core::contact_force::external_wrench;
-use ergo_core::impedance::{
+use ergo_core::robot::contact_force::external_wrench;
+use ergo_core::robot::impedance::{
     Impedance, ImpedanceGains, ImpedanceInput, cartesian_inertia, damping_matrix,
     double_diagonalisation, pose_error,
 };
-use ergo_core::trajectory::Quintic;
+use ergo_core::robot::trajectory::Quintic;
 use ergo_tests::oracle::{assert_close, f64_of, load};
 use nalgebra::{Isometry3, Quaternion, SMatrix, SVector, Translation3, UnitQuaternion};
 use serde::Deserialize;

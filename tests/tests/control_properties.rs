@@ -1,13 +1,13 @@
 //! Invariants of the robot-side control kernels (proptest), and a closed-loop
 //! run of the impedance law on a simulated 7-joint arm.
 
-use ergo_core::contact_force::{PushDetector, PushSign, external_wrench};
-use ergo_core::impedance::{
+use ergo_core::math::linalg::cholesky;
+use ergo_core::robot::contact_force::{PushDetector, PushSign, external_wrench};
+use ergo_core::robot::impedance::{
     Impedance, ImpedanceGains, ImpedanceInput, damping_matrix, double_diagonalisation,
 };
-use ergo_core::linalg::cholesky;
-use ergo_core::retarget::Retarget;
-use ergo_core::trajectory::PoseTrajectory;
+use ergo_core::robot::retarget::Retarget;
+use ergo_core::robot::trajectory::PoseTrajectory;
 use nalgebra::{
     Isometry3, Matrix1, SMatrix, SVector, Translation3, UnitQuaternion, Vector3, Vector6,
 };

@@ -1,11 +1,11 @@
 //! SESC identification (kim2021 eq. 3) from synthetic calibration poses.
 
 use ergo_core::Error;
-use ergo_core::identification::{PoseRows, Selection, SescIdentification, select_poses};
-use ergo_core::kinematics::{Kinematics, Posture};
-use ergo_core::linalg::RankSettings;
-use ergo_core::model::BodyModel;
-use ergo_core::sesc::Sesc;
+use ergo_core::body::kinematics::{Kinematics, Posture};
+use ergo_core::body::model::BodyModel;
+use ergo_core::math::linalg::RankSettings;
+use ergo_core::observe::identification::{PoseRows, Selection, SescIdentification, select_poses};
+use ergo_core::observe::sesc::Sesc;
 use ergo_tests::subject;
 use nalgebra::{SVector, UnitQuaternion, Vector2, Vector3};
 
@@ -66,7 +66,7 @@ fn identify<const N: usize, const P: usize>(
     poses: usize,
     sigma: f64,
     seed: u64,
-) -> Result<(f64, ergo_core::identification::Identified<f64, N>), Error> {
+) -> Result<(f64, ergo_core::observe::identification::Identified<f64, N>), Error> {
     let mut rng = Rng(seed);
     let sel = Selection::<P>::structural(model, axes)?;
     let truth = perturbed(model, &sel, &mut rng);

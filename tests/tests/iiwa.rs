@@ -1,4 +1,4 @@
-//! `ergo_core::iiwa` against Pinocchio (`tests/data/iiwa/reference.json`,
+//! `ergo_core::robot::iiwa` against Pinocchio (`tests/data/iiwa/reference.json`,
 //! written by `tests/refgen/iiwa_ref.py`, which builds the same arm through
 //! Pinocchio's API): TCP pose, Jacobian (LOCAL_WORLD_ALIGNED), CRBA mass
 //! matrix, gravity and Coriolis torques for 40 random configurations of the
@@ -13,7 +13,7 @@
 
 use std::collections::BTreeMap;
 
-use ergo_core::iiwa::{Iiwa14, IkSettings, IkStatus, JOINTS};
+use ergo_core::robot::iiwa::{Iiwa14, IkSettings, IkStatus, JOINTS};
 use ergo_core::{Error, Input, Real, real};
 use ergo_tests::oracle::{assert_close, f64_of, load};
 use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector3};
@@ -289,7 +289,7 @@ proptest! {
             .expect("tool");
         let m = arm.mass_matrix(&q).expect("mass");
         prop_assert!((m - m.transpose()).amax() <= 1e-12 * m.amax());
-        prop_assert!(ergo_core::linalg::cholesky(&m).is_some());
+        prop_assert!(ergo_core::math::linalg::cholesky(&m).is_some());
         // Kinetic energy ½ q̇ᵀ M q̇ is positive for any non-zero q̇.
         let qd = SVector::<f64, JOINTS>::from_fn(|i, _| (i as f64 + 1.0).sin());
         prop_assert!(qd.dot(&(m * qd)) > 0.0);

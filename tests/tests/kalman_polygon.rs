@@ -1,10 +1,10 @@
 //! The CoM Kalman filter and the support polygon.
 
-use ergo_core::cop::Stance;
-use ergo_core::kalman::{ComFilter, KalmanSettings};
-use ergo_core::kinematics::{Kinematics, Posture};
-use ergo_core::model::Side;
-use ergo_core::polygon::SupportPolygon;
+use ergo_core::body::Side;
+use ergo_core::body::kinematics::{Kinematics, Posture};
+use ergo_core::observe::cop::Stance;
+use ergo_core::observe::kalman::{ComFilter, KalmanSettings};
+use ergo_core::observe::polygon::SupportPolygon;
 use ergo_core::{Error, Input};
 use ergo_tests::subject;
 use nalgebra::{Vector2, Vector3};

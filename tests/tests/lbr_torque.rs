@@ -3,7 +3,7 @@
 //! `CommandMode::JointPositionTorque` over real UDP on 127.0.0.1:
 //!
 //! - a computed-torque joint PD towards a target, built on
-//!   `ergo_core::iiwa`, brings the arm there;
+//!   `ergo_core::robot::iiwa`, brings the arm there;
 //! - with zero torque, an external force at the TCP moves the arm along the
 //!   force, and the reported external torque is `Jᵀ w`; the measured torque
 //!   is the commanded plus gravity plus the external torque;
@@ -19,7 +19,7 @@
 use std::net::{SocketAddr, UdpSocket};
 use std::time::Duration;
 
-use ergo_core::iiwa::Iiwa14;
+use ergo_core::robot::iiwa::Iiwa14;
 use ergo_fri::udp::UdpTransport;
 use ergo_fri::{
     Client, ClientCommandMode, CommandMode, Config, Cycle, Joints, Monitoring, Session,

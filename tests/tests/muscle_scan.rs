@@ -1,9 +1,9 @@
 //! The muscular manipulability scan: resolution agreement and the capacity map.
 
-use ergo_core::kinematics::{Kinematics, Posture};
-use ergo_core::model::Side;
-use ergo_core::muscle::ArmMuscles;
-use ergo_core::workspace::{ArmRange, CapacityMap, DEFAULT_GRID, scan};
+use ergo_core::assess::muscle::ArmMuscles;
+use ergo_core::assess::workspace::{ArmRange, CapacityMap, DEFAULT_GRID, scan};
+use ergo_core::body::Side;
+use ergo_core::body::kinematics::{Kinematics, Posture};
 use ergo_tests::subject;
 
 #[test]

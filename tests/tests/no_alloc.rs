@@ -1,24 +1,24 @@
 //! No observation kernel allocates: a counting global allocator, armed only
 //! around the kernel calls of this thread, must see no allocation.
 
-use ergo_core::cop::{Stance, cop};
-use ergo_core::environment::Environment;
-use ergo_core::fatigue::{Fatigue, FatigueParams};
-use ergo_core::handload::{Contact, HandLoad2};
-use ergo_core::identification::{Selection, SescIdentification, select_poses};
-use ergo_core::kalman::{ComFilter, KalmanSettings};
-use ergo_core::kinematics::{Jacobian, Kinematics, Posture, Wrench};
-use ergo_core::linalg::RankSettings;
-use ergo_core::load::{HandLoads, Tool};
-use ergo_core::manipulability::Manipulability;
-use ergo_core::model::Side;
-use ergo_core::muscle::{ArmMuscles, muscular_manipulability};
-use ergo_core::overloading::{joint_torques, overloading_torques};
-use ergo_core::polygon::SupportPolygon;
-use ergo_core::presets::whole_body;
-use ergo_core::qp::{QpSolver, Settings as QpSettings, Status as QpStatus};
-use ergo_core::sesc::Sesc;
-use ergo_core::workspace::{ArmRange, scan};
+use ergo_core::assess::fatigue::{Fatigue, FatigueParams};
+use ergo_core::assess::manipulability::Manipulability;
+use ergo_core::assess::muscle::{ArmMuscles, muscular_manipulability};
+use ergo_core::assess::workspace::{ArmRange, scan};
+use ergo_core::body::Side;
+use ergo_core::body::environment::Environment;
+use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture, Wrench};
+use ergo_core::body::presets::whole_body;
+use ergo_core::decide::handload::{Contact, HandLoad2};
+use ergo_core::decide::qp::{QpSolver, Settings as QpSettings, Status as QpStatus};
+use ergo_core::math::linalg::RankSettings;
+use ergo_core::observe::cop::{Stance, cop};
+use ergo_core::observe::identification::{Selection, SescIdentification, select_poses};
+use ergo_core::observe::kalman::{ComFilter, KalmanSettings};
+use ergo_core::observe::load::{HandLoads, Tool};
+use ergo_core::observe::overloading::{joint_torques, overloading_torques};
+use ergo_core::observe::polygon::SupportPolygon;
+use ergo_core::observe::sesc::Sesc;
 use ergo_tests::alloc_count::{Counting, counted};
 use ergo_tests::subject;
 use nalgebra::{SVector, Vector3};
@@ -181,8 +181,8 @@ fn observation_kernels_do_not_allocate() {
 
 #[test]
 fn posture_optimisation_does_not_allocate() {
-    use ergo_core::optimal_posture::TorqueLimits;
-    use ergo_core::optimal_posture::{
+    use ergo_core::decide::optimal_posture::TorqueLimits;
+    use ergo_core::decide::optimal_posture::{
         ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start,
     };
     let model = subject::sagittal::<f64>().expect("model");
@@ -230,10 +230,12 @@ fn posture_optimisation_does_not_allocate() {
 
 #[test]
 fn control_kernels_do_not_allocate() {
-    use ergo_core::contact_force::{PushDetector, external_wrench};
-    use ergo_core::impedance::{Impedance, ImpedanceGains, ImpedanceInput, cartesian_inertia};
-    use ergo_core::retarget::Retarget;
-    use ergo_core::trajectory::PoseTrajectory;
+    use ergo_core::robot::contact_force::{PushDetector, external_wrench};
+    use ergo_core::robot::impedance::{
+        Impedance, ImpedanceGains, ImpedanceInput, cartesian_inertia,
+    };
+    use ergo_core::robot::retarget::Retarget;
+    use ergo_core::robot::trajectory::PoseTrajectory;
     use nalgebra::{Isometry3, SMatrix};
 
     let j = SMatrix::<f64, 6, 7>::from_fn(|r, c| if r == c { 1.0 } else { 0.1 * (r + c) as f64 });
@@ -271,7 +273,7 @@ fn control_kernels_do_not_allocate() {
 
 #[test]
 fn iiwa_kernels_do_not_allocate() {
-    use ergo_core::iiwa::{Iiwa14, IkSettings};
+    use ergo_core::robot::iiwa::{Iiwa14, IkSettings};
     use nalgebra::Isometry3;
     let q = SVector::<f64, 7>::from([0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1]);
     let (_, n) = counted(|| {

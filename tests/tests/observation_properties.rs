@@ -1,13 +1,14 @@
 //! Mathematical invariants of the observation layer (proptest, f64).
 
-use ergo_core::cop::{GroundReaction, Stance, cop};
-use ergo_core::environment::Environment;
-use ergo_core::kinematics::{Jacobian, Kinematics, Posture};
-use ergo_core::load::{HandLoads, Tool};
-use ergo_core::model::{BodyModel, LinkId, Side};
-use ergo_core::overloading::overloading_torques;
-use ergo_core::presets::{sagittal, whole_body};
-use ergo_core::sesc::Sesc;
+use ergo_core::body::Side;
+use ergo_core::body::environment::Environment;
+use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture};
+use ergo_core::body::model::{BodyModel, LinkId};
+use ergo_core::body::presets::{sagittal, whole_body};
+use ergo_core::observe::cop::{GroundReaction, Stance, cop};
+use ergo_core::observe::load::{HandLoads, Tool};
+use ergo_core::observe::overloading::overloading_torques;
+use ergo_core::observe::sesc::Sesc;
 use ergo_tests::subject;
 use nalgebra::{Matrix3, Quaternion, SVector, UnitQuaternion, Vector3};
 use proptest::prelude::*;

@@ -5,9 +5,9 @@
 //! (≤ 1e-9 norm-wise relative) and f32 (≤ 1e-4).
 
 use ergo_core::Real;
-use ergo_core::environment::Environment;
-use ergo_core::kinematics::{GeneralizedForce, Jacobian, Kinematics, Wrench};
-use ergo_core::model::BodyModel;
+use ergo_core::body::environment::Environment;
+use ergo_core::body::kinematics::{GeneralizedForce, Jacobian, Kinematics, Wrench};
+use ergo_core::body::model::BodyModel;
 use ergo_tests::oracle::{PinocchioFile, assert_close, f64_of, load, side, vec3};
 use ergo_tests::subject;
 
@@ -37,7 +37,7 @@ fn check<T: Real, const N: usize>(model: &BodyModel<T, N>, file: &str, tol: f64)
     for (k, p) in data.postures.iter().enumerate() {
         let kin = Kinematics::compute(model, &p.posture::<T, N>()).expect("posture");
         for i in 0..N {
-            let id = ergo_core::model::LinkId::Joint(i);
+            let id = ergo_core::body::model::LinkId::Joint(i);
             let o = kin.origin(id).expect("link");
             assert_close(
                 &format!("posture {k} origin {i}"),

@@ -6,13 +6,14 @@
 //! one foot, ergo must reproduce that foot's single-support reference.
 
 use ergo_core::Real;
-use ergo_core::cop::Stance;
-use ergo_core::environment::Environment;
-use ergo_core::kinematics::{Kinematics, Wrench};
-use ergo_core::load::{HandLoads, Tool};
-use ergo_core::model::{BodyModel, Side};
-use ergo_core::overloading::{joint_torques, overloading_torques};
-use ergo_core::sesc::Sesc;
+use ergo_core::body::Side;
+use ergo_core::body::environment::Environment;
+use ergo_core::body::kinematics::{Kinematics, Wrench};
+use ergo_core::body::model::BodyModel;
+use ergo_core::observe::cop::Stance;
+use ergo_core::observe::load::{HandLoads, Tool};
+use ergo_core::observe::overloading::{joint_torques, overloading_torques};
+use ergo_core::observe::sesc::Sesc;
 use ergo_tests::oracle::{LoadSpec, PinocchioFile, assert_close, f64_of, load, side, vec3};
 use ergo_tests::subject;
 use nalgebra::Vector3;
@@ -114,7 +115,7 @@ fn check<T: Real, const N: usize>(model: &BodyModel<T, N>, file: &str, tol: f64)
                 tol * scale,
             );
             for s in Side::BOTH {
-                let full = |r: &ergo_core::cop::GroundReaction<T>| {
+                let full = |r: &ergo_core::observe::cop::GroundReaction<T>| {
                     r.feet[s.index()].is_some_and(|f| f.share == T::one())
                 };
                 if full(&ov.without) && full(&ov.with) {

@@ -2,13 +2,13 @@
 //! §5), warm starts on a slowly moving problem, infeasibility reports, the
 //! whole-body model with both feet planted, f32, the hand orientation.
 
-use ergo_core::kinematics::{Kinematics, Posture};
-use ergo_core::model::Side;
-use ergo_core::optimal_posture::{
+use ergo_core::body::Side;
+use ergo_core::body::kinematics::{Kinematics, Posture};
+use ergo_core::body::presets::{sagittal, whole_body};
+use ergo_core::decide::optimal_posture::{
     ArmCapacity, CapacityTerm, HandOrientation, Kind, Optimizer, PartBox, Settings, Solution,
     Start, Status,
 };
-use ergo_core::presets::{sagittal, whole_body};
 use ergo_tests::posture::{SAGITTAL_ROWS, Setup, WHOLE_BODY_ROWS};
 use nalgebra::{SVector, Vector3};
 

@@ -8,16 +8,17 @@
 //! is 15 seeds along the joint box's diagonal, and on the whole body also
 //! the 16 trunk octants (see the whole-body test).
 
-use ergo_core::cop::Stance;
-use ergo_core::kinematics::Posture;
-use ergo_core::load::Tool;
-use ergo_core::model::{BodyModel, Side};
-use ergo_core::muscle::ArmMuscles;
-use ergo_core::optimal_posture::{
+use ergo_core::assess::muscle::ArmMuscles;
+use ergo_core::body::Side;
+use ergo_core::body::kinematics::Posture;
+use ergo_core::body::model::BodyModel;
+use ergo_core::body::presets::{sagittal, whole_body};
+use ergo_core::decide::optimal_posture::{
     ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start, TorqueLimits,
 };
-use ergo_core::presets::{sagittal, whole_body};
-use ergo_core::sesc::Sesc;
+use ergo_core::observe::cop::Stance;
+use ergo_core::observe::load::Tool;
+use ergo_core::observe::sesc::Sesc;
 use ergo_tests::posture::capacity_max;
 use ergo_tests::{oracle, subject};
 use nalgebra::{SVector, Vector3};

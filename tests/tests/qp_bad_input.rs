@@ -1,7 +1,7 @@
 //! Bad QP data is refused with the offending entry named; arbitrary data
 //! never panics and always ends in a status.
 
-use ergo_core::qp::{QpData, QpError, QpSolver, Settings, Status};
+use ergo_core::decide::qp::{QpData, QpError, QpSolver, Settings, Status};
 use nalgebra::{SMatrix, SVector};
 use proptest::prelude::*;
 

@@ -3,7 +3,7 @@
 //! optimiser (a manipulability row that the step bounds cannot reach),
 //! which the solver once reported as a numerical error.
 
-use ergo_core::qp::{Constraint, QpSolver, Settings, Status};
+use ergo_core::decide::qp::{Constraint, QpSolver, Settings, Status};
 use nalgebra::{SMatrix, SVector};
 
 #[test]

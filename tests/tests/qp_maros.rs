@@ -3,7 +3,7 @@
 //! every one solved to a relative objective error ≤ 1e-8 with primal and
 //! dual residuals ≤ 1e-9, singular-H ones included, KKT checked.
 
-use ergo_core::qp::{QpSolver, Settings, Status};
+use ergo_core::decide::qp::{QpSolver, Settings, Status};
 use nalgebra::{SMatrix, SVector};
 use serde::Deserialize;
 

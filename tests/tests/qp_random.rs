@@ -2,7 +2,7 @@
 //! (`ergo_tests::random_qp`): success is `‖x − x*‖∞ / (1 + ‖x*‖∞) ≤ 1e-6`.
 //! Targets: 100 % up to κ = 1e9, ≥ 94 % at 1e11 (DAQP's).
 
-use ergo_core::qp::{QpSolver, Settings, Status};
+use ergo_core::decide::qp::{QpSolver, Settings, Status};
 use ergo_tests::random_qp::{Rng, generate};
 use nalgebra::SVector;
 

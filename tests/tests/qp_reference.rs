@@ -2,8 +2,8 @@
 //! written by `tests/refgen/qp_ref.py`): random problems and the hand-load
 //! QP of vanderspaa2020 eq. 1; plus warm starts and infeasibility.
 
-use ergo_core::handload::{Contact, ContactForce, HandLoad, HandLoad4, HandLoadError};
-use ergo_core::qp::{Constraint, QpSolver, Settings, Status};
+use ergo_core::decide::handload::{Contact, ContactForce, HandLoad, HandLoad4, HandLoadError};
+use ergo_core::decide::qp::{Constraint, QpSolver, Settings, Status};
 use ergo_tests::oracle::load;
 use ergo_tests::random_qp::{Rng, generate};
 use nalgebra::{Isometry3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};

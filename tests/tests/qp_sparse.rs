@@ -3,7 +3,7 @@
 //! the dense products' answer, also after edits that keep the pattern, grow
 //! it, or fill it.
 
-use ergo_core::qp::{QpSolver, Settings, Status};
+use ergo_core::decide::qp::{QpSolver, Settings, Status};
 use ergo_tests::random_qp::Rng;
 use nalgebra::{SMatrix, SVector};
 
@@ -182,7 +182,7 @@ fn edits_that_keep_grow_or_fill_the_pattern_solve_as_a_new_solver() {
 
 #[test]
 fn a_non_finite_edit_on_or_off_the_pattern_is_refused_and_named() {
-    use ergo_core::qp::{QpData, QpError};
+    use ergo_core::decide::qp::{QpData, QpError};
     let mut rng = Rng(3);
     let p = sparse_problem(&mut rng, 0.12);
     let mut qp = solver(&p, true);
@@ -210,7 +210,7 @@ fn a_non_finite_edit_on_or_off_the_pattern_is_refused_and_named() {
 
 #[test]
 fn new_values_on_the_pattern_solve_as_a_new_solver() {
-    use ergo_core::qp::{QpData, QpError};
+    use ergo_core::decide::qp::{QpData, QpError};
     let mut rng = Rng(29);
     for trial in 0..60 {
         let p = sparse_problem(&mut rng, 0.12);

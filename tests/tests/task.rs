@@ -1,8 +1,8 @@
 //! The task state machine (kim2019 Fig. 4): the whole cycle, and the
 //! documented reaction to each fault.
 
-use ergo_core::model::Side;
-use ergo_core::task::{
+use ergo_core::body::Side;
+use ergo_core::robot::task::{
     Fault, Grip, GripState, Inputs, Motion, Phase, Poses, RobotLink, State, Step, Target, Task,
     TaskSettings,
 };
@@ -61,7 +61,7 @@ impl Run {
         Self { task, time: 0.0 }
     }
 
-    fn step(&mut self, f: impl FnOnce(&mut Inputs<f64>)) -> ergo_core::task::Output<f64> {
+    fn step(&mut self, f: impl FnOnce(&mut Inputs<f64>)) -> ergo_core::robot::task::Output<f64> {
         self.time += 0.002;
         let mut i = quiet(self.time);
         f(&mut i);
@@ -115,7 +115,7 @@ impl Run {
         assert_eq!(self.task.state(), st(Phase::CoManipulation, Step::Holding));
     }
 
-    fn holding(&mut self, f: impl FnOnce(&mut Inputs<f64>)) -> ergo_core::task::Output<f64> {
+    fn holding(&mut self, f: impl FnOnce(&mut Inputs<f64>)) -> ergo_core::robot::task::Output<f64> {
         self.step(|i| {
             i.tool = Some(Side::Right);
             i.grip = GripState::Holding;

@@ -10,10 +10,10 @@ use std::net::SocketAddr;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use ergo_core::anthropometry::{Anthropometry, Sex};
-use ergo_core::kinematics::{Kinematics, Posture};
-use ergo_core::model::Side;
-use ergo_core::presets::{sagittal, whole_body};
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::kinematics::{Kinematics, Posture};
+use ergo_core::body::presets::{sagittal, whole_body};
 use ergo_hal_sim::suit::{Character, Faults, Streamer, Suit, SuitConfig};
 use ergo_hal_sim::worker::{
     PUSH_DIRECTION, SharedWorker, Worker, WorkerConfig, WorkerEvent, rest_arm, script,

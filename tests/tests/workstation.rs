@@ -8,7 +8,7 @@
 
 use std::sync::Mutex;
 
-use ergo_core::task::{Phase, Step};
+use ergo_core::robot::task::{Phase, Step};
 use ergo_examples::cell::{Outcome, PERIOD_MS, Sample, run};
 use ergo_examples::report::first_handover;
 use ergo_examples::scenario::{Scenario, Window};

@@ -15,9 +15,9 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ergo_core::Real;
-use ergo_core::anthropometry::{Anthropometry, Sex};
-use ergo_core::model::Side;
-use ergo_core::presets::{sagittal, whole_body};
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::presets::{sagittal, whole_body};
 use ergo_hal_sim::suit::{Character, Suit, SuitConfig, scripts};
 use ergo_mvn::mapping::{Mapping, SegmentPoses};
 use ergo_mvn::{Body, Message, MessageType};

@@ -11,9 +11,9 @@
 
 use core::fmt;
 
-use ergo_core::identification::SescIdentification;
-use ergo_core::kinematics::{Kinematics, Posture};
-use ergo_core::model::BodyModel;
+use ergo_core::body::kinematics::{Kinematics, Posture};
+use ergo_core::body::model::BodyModel;
+use ergo_core::observe::identification::SescIdentification;
 use ergo_core::{Real, real};
 use nalgebra::{Vector2, Vector3};
 

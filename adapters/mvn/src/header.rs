@@ -88,21 +88,6 @@ impl MessageType {
             .map_or(MessageType::Unknown(code), |(t, _)| *t)
     }
 
-    /// Bytes per item for the fixed-size item types (01, 02, 03, 20–23).
-    pub fn item_size(self) -> Option<usize> {
-        use crate::items::*;
-        Some(match self {
-            MessageType::PoseEuler => EulerPose::SIZE,
-            MessageType::PoseQuaternion => QuatPose::SIZE,
-            MessageType::PointPositions => PointPosition::SIZE,
-            MessageType::JointAngles => JointAngle::SIZE,
-            MessageType::LinearKinematics => LinearKinematics::SIZE,
-            MessageType::AngularKinematics => AngularKinematics::SIZE,
-            MessageType::TrackerKinematics => TrackerKinematics::SIZE,
-            _ => return None,
-        })
-    }
-
     /// The two wire bytes.
     pub fn code(self) -> [u8; 2] {
         match self {

@@ -308,3 +308,18 @@ impl<I: Item> Iterator for Items<'_, I> {
 }
 
 impl<I: Item> ExactSizeIterator for Items<'_, I> {}
+
+/// Bytes per item of a fixed-size item type (01, 02, 03, 20–23); `None`
+/// for the other types.
+pub fn item_size(message_type: MessageType) -> Option<usize> {
+    Some(match message_type {
+        MessageType::PoseEuler => EulerPose::SIZE,
+        MessageType::PoseQuaternion => QuatPose::SIZE,
+        MessageType::PointPositions => PointPosition::SIZE,
+        MessageType::JointAngles => JointAngle::SIZE,
+        MessageType::LinearKinematics => LinearKinematics::SIZE,
+        MessageType::AngularKinematics => AngularKinematics::SIZE,
+        MessageType::TrackerKinematics => TrackerKinematics::SIZE,
+        _ => return None,
+    })
+}

@@ -54,9 +54,10 @@
 
 use core::fmt;
 
-use ergo_core::kinematics::Posture;
-use ergo_core::model::{BodyModel, Side};
-use ergo_core::presets::{sagittal, whole_body};
+use ergo_core::body::Side;
+use ergo_core::body::kinematics::Posture;
+use ergo_core::body::model::BodyModel;
+use ergo_core::body::presets::{sagittal, whole_body};
 use ergo_core::{Real, real};
 use nalgebra::{Matrix3, Quaternion, SVector, UnitQuaternion, Vector2, Vector3};
 
@@ -510,10 +511,10 @@ impl<T: Real> ComState<T> {
     /// acceleration, or `None` without an acceleration (12-byte form).
     pub fn cop(
         &self,
-        env: &ergo_core::environment::Environment<T>,
+        env: &ergo_core::body::environment::Environment<T>,
     ) -> Option<Result<Vector2<T>, ergo_core::Error>> {
         self.acceleration
-            .map(|acc| ergo_core::cop::cop(&self.position, &acc, env))
+            .map(|acc| ergo_core::observe::cop::cop(&self.position, &acc, env))
     }
 }
 

@@ -22,6 +22,7 @@ use core::fmt;
 
 use crate::error::Error;
 use crate::header::{Datagram, DatagramCounter, HEADER_LEN, Header};
+use crate::items::item_size;
 
 const MAX_PARTS: usize = 128;
 
@@ -124,10 +125,7 @@ pub fn split(
     let d = Datagram::new_checked(datagram)?;
     let h = Header::parse(&d);
     let payload = d.payload_slice();
-    let size = h
-        .message_type
-        .item_size()
-        .ok_or(Error::BadPayloadLength { len: payload.len() })?;
+    let size = item_size(h.message_type).ok_or(Error::BadPayloadLength { len: payload.len() })?;
     let per = usize::from(items_per_part.max(1));
     let chunk = per * size;
     let parts = payload.len().div_ceil(chunk).max(1);

@@ -32,7 +32,7 @@ use std::vec;
 use std::vec::Vec;
 
 use ergo_core::Real;
-use ergo_core::kinematics::Posture;
+use ergo_core::body::kinematics::Posture;
 use nalgebra::SVector;
 
 use crate::header::Header;

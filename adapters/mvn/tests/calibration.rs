@@ -3,13 +3,13 @@
 //! identification of kim2021 eq. 3 (which then recovers the model's own
 //! SESC vectors from CoPs equal to the CoM projection).
 
-use ergo_core::anthropometry::{Anthropometry, Sex};
-use ergo_core::identification::{Selection, SescIdentification};
-use ergo_core::kinematics::{Kinematics, Posture};
-use ergo_core::linalg::RankSettings;
-use ergo_core::model::Side;
-use ergo_core::presets::{sagittal, whole_body};
-use ergo_core::sesc::Sesc;
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::kinematics::{Kinematics, Posture};
+use ergo_core::body::presets::{sagittal, whole_body};
+use ergo_core::math::linalg::RankSettings;
+use ergo_core::observe::identification::{Selection, SescIdentification};
+use ergo_core::observe::sesc::Sesc;
 use ergo_hal_sim::suit::{Character, Script, Suit, SuitConfig, scripts};
 use ergo_mvn::calibration::{CalibrationError, CalibrationPose, StaticLimits};
 use ergo_mvn::mapping::{ComState, Mapping, SegmentPoses};

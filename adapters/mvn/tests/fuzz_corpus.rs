@@ -42,7 +42,7 @@ fn mvn_reassembly_corpus() {
 #[test]
 #[ignore = "writes the seed corpora"]
 fn write_seeds() {
-    use ergo_core::anthropometry::{Anthropometry, Sex};
+    use ergo_core::body::anthropometry::{Anthropometry, Sex};
     use ergo_hal_sim::suit::{Character, FaultInjector, Faults, Suit, SuitConfig, scripts};
 
     let a = Anthropometry::de_leva(Sex::Female, 62.0, 1.65).expect("anthropometry");

@@ -10,8 +10,8 @@
 use std::net::{SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
 
-use ergo_core::anthropometry::{Anthropometry, Sex};
-use ergo_core::presets::whole_body;
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::presets::whole_body;
 use ergo_hal_sim::suit::{Character, FaultInjector, Faults, Suit, SuitConfig, scripts};
 use ergo_mvn::mapping::Mapping;
 use ergo_mvn::receiver::{Disposition, Receiver, ReceiverConfig};

@@ -6,10 +6,10 @@
 //! ergo-core's kinematics with its own segment-to-link table; ergo-mvn
 //! inverts them with its decomposition: two independent paths.
 
-use ergo_core::anthropometry::{Anthropometry, Sex};
-use ergo_core::kinematics::{Kinematics, Posture};
-use ergo_core::model::Side;
-use ergo_core::presets::{sagittal, whole_body};
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::kinematics::{Kinematics, Posture};
+use ergo_core::body::presets::{sagittal, whole_body};
 use ergo_hal_sim::suit::{Character, Script, Suit, SuitConfig, scripts};
 use ergo_mvn::mapping::{Mapping, SegmentPoses};
 use ergo_mvn::{Body, Message};
@@ -181,7 +181,7 @@ fn lifting_script_keeps_the_feet_on_the_ground() {
 
 #[test]
 fn cop_from_the_streamed_com() {
-    use ergo_core::environment::Environment;
+    use ergo_core::body::environment::Environment;
     use ergo_mvn::{CenterOfMass, ComMotion};
     let env = Environment::<f64>::default();
     let model = whole_body::model(&Anthropometry::de_leva(Sex::Male, MASS, STATURE).expect("a"))

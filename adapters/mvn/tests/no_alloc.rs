@@ -7,9 +7,9 @@ use ergo_tests::alloc_count::{Counting, counted};
 use std::net::{SocketAddr, UdpSocket};
 use std::time::Instant;
 
-use ergo_core::anthropometry::{Anthropometry, Sex};
-use ergo_core::model::Side;
-use ergo_core::presets::{sagittal, whole_body};
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::presets::{sagittal, whole_body};
 use ergo_hal_sim::suit::{Character, Suit, SuitConfig, scripts};
 use ergo_mvn::mapping::{Mapping, SegmentPoses};
 use ergo_mvn::reassembly::{Outcome, Reassembler};

@@ -16,7 +16,7 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::process::Command;
 
-use ergo_core::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
 use ergo_hal_sim::suit::{Character, Suit, SuitConfig, scripts};
 use ergo_mvn::{
     AngularKinematics, Body, DatagramCounter, EulerPose, Header, Message, MessageType,

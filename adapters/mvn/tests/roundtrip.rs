@@ -5,7 +5,7 @@
 // Round trips are bit-exact: the floats must come back identical.
 #![allow(clippy::float_cmp)]
 
-use ergo_core::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
 use ergo_hal_sim::suit::{Character, Suit, SuitConfig, scripts};
 use ergo_mvn::scaling::{ScalePoint, ScaleSegment, Scaling};
 use ergo_mvn::{

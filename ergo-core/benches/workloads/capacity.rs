@@ -1,15 +1,16 @@
 //! Workloads of the capacity kernels.
 
 use ergo_core::Real;
-use ergo_core::anthropometry::{Anthropometry, Sex};
-use ergo_core::fatigue::{Fatigue, FatigueParams};
-use ergo_core::kinematics::{Kinematics, Posture};
-use ergo_core::manipulability::Manipulability;
-use ergo_core::model::{BodyModel, Side};
-use ergo_core::muscle::{ArmMuscles, MuscularManipulability, muscular_manipulability};
-use ergo_core::presets::arm;
+use ergo_core::assess::fatigue::{Fatigue, FatigueParams};
+use ergo_core::assess::manipulability::Manipulability;
+use ergo_core::assess::muscle::{ArmMuscles, MuscularManipulability, muscular_manipulability};
+use ergo_core::assess::workspace::{ArmRange, DEFAULT_GRID, Scan, scan};
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::kinematics::{Kinematics, Posture};
+use ergo_core::body::model::BodyModel;
+use ergo_core::body::presets::arm;
 use ergo_core::real;
-use ergo_core::workspace::{ArmRange, DEFAULT_GRID, Scan, scan};
 use nalgebra::{SMatrix, SVector, Vector3};
 
 /// A deterministic, well-conditioned 6×7 Jacobian.

@@ -8,17 +8,18 @@ pub mod posture;
 pub mod qp;
 
 use ergo_core::Real;
-use ergo_core::cop::Stance;
-use ergo_core::environment::Environment;
-use ergo_core::identification::{Selection, SescIdentification};
-use ergo_core::kalman::{ComFilter, KalmanSettings};
-use ergo_core::kinematics::{Jacobian, Kinematics, Posture, Wrench};
-use ergo_core::linalg::RankSettings;
-use ergo_core::load::{HandLoads, Tool};
-use ergo_core::model::{BodyModel, Side};
-use ergo_core::overloading::{Overloading, overloading_torques};
+use ergo_core::body::Side;
+use ergo_core::body::environment::Environment;
+use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture, Wrench};
+use ergo_core::body::model::BodyModel;
+use ergo_core::math::linalg::RankSettings;
+use ergo_core::observe::cop::Stance;
+use ergo_core::observe::identification::{Selection, SescIdentification};
+use ergo_core::observe::kalman::{ComFilter, KalmanSettings};
+use ergo_core::observe::load::{HandLoads, Tool};
+use ergo_core::observe::overloading::{Overloading, overloading_torques};
+use ergo_core::observe::sesc::Sesc;
 use ergo_core::real;
-use ergo_core::sesc::Sesc;
 use std::hint::black_box;
 
 use nalgebra::{SVector, UnitQuaternion, Vector2, Vector3};

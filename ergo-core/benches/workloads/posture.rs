@@ -3,8 +3,8 @@
 //! the whole body on both feet), cold and warm.
 
 use ergo_core::Real;
-use ergo_core::kinematics::Posture;
-use ergo_core::optimal_posture::{Optimizer, Problem, Settings, Solution, Start};
+use ergo_core::body::kinematics::Posture;
+use ergo_core::decide::optimal_posture::{Optimizer, Problem, Settings, Solution, Start};
 
 // Not every bench that includes the workloads uses these.
 #[allow(unused_imports)]

@@ -3,8 +3,8 @@
 //! hand-load QP.
 
 use ergo_core::Real;
-use ergo_core::handload::{Contact, HandLoad4, HandLoad8};
-use ergo_core::qp::{QpSolver, Settings};
+use ergo_core::decide::handload::{Contact, HandLoad4, HandLoad8};
+use ergo_core::decide::qp::{QpSolver, Settings};
 use ergo_core::real;
 use nalgebra::{Isometry3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 

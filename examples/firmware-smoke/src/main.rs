@@ -15,24 +15,24 @@
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use ergo_core::anthropometry::{Anthropometry, Sex};
-use ergo_core::cop::{Stance, cop};
-use ergo_core::environment::Environment;
-use ergo_core::fatigue::{Fatigue, FatigueParams};
-use ergo_core::handload::{Contact, HandLoad4};
-use ergo_core::kalman::{ComFilter, KalmanSettings};
-use ergo_core::kinematics::{Jacobian, Kinematics, Posture};
-use ergo_core::load::{HandLoads, Tool};
-use ergo_core::manipulability::Manipulability;
-use ergo_core::model::Side;
-use ergo_core::muscle::{ArmMuscles, muscular_manipulability};
-use ergo_core::optimal_posture::{
+use ergo_core::assess::fatigue::{Fatigue, FatigueParams};
+use ergo_core::assess::manipulability::Manipulability;
+use ergo_core::assess::muscle::{ArmMuscles, muscular_manipulability};
+use ergo_core::assess::workspace::{ArmRange, DEFAULT_GRID, scan};
+use ergo_core::body::Side;
+use ergo_core::body::anthropometry::{Anthropometry, Sex};
+use ergo_core::body::environment::Environment;
+use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture};
+use ergo_core::body::presets::{arm, sagittal};
+use ergo_core::decide::handload::{Contact, HandLoad4};
+use ergo_core::decide::optimal_posture::{
     ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start, TorqueLimits,
 };
-use ergo_core::overloading::overloading_torques;
-use ergo_core::presets::{arm, sagittal};
-use ergo_core::sesc::Sesc;
-use ergo_core::workspace::{ArmRange, DEFAULT_GRID, scan};
+use ergo_core::observe::cop::{Stance, cop};
+use ergo_core::observe::kalman::{ComFilter, KalmanSettings};
+use ergo_core::observe::load::{HandLoads, Tool};
+use ergo_core::observe::overloading::overloading_torques;
+use ergo_core::observe::sesc::Sesc;
 use nalgebra::{SVector, Vector3};
 
 /// Forearm horizontal: shoulder 0, elbow 90°; 3.4 kg tool in the right hand.
@@ -98,7 +98,7 @@ fn arm_capacity() -> Result<(f32, f32, f32, f32), ergo_core::Error> {
 /// The hand-load QP (vanderspaa2020 eq. 1) of a 10 kg box held by two
 /// human and two robot hands, solved by the active-set QP: returns the total
 /// vertical force, which must equal the weight.
-fn hand_load() -> Result<f32, ergo_core::handload::HandLoadError> {
+fn hand_load() -> Result<f32, ergo_core::decide::handload::HandLoadError> {
     let side = |p: [f32; 3], n: [f32; 3], robot: bool| {
         let (p, n) = (Vector3::from(p), Vector3::from(n));
         if robot {
@@ -176,7 +176,8 @@ fn posture_optimisation() -> Result<(f32, f32, f32, usize, bool), ergo_core::Err
     let start = Posture::standing(&model, Side::Right, &deg([10.0, 20.0, 10.0, 45.0, 90.0]))?;
     let mut opt = Optimizer::<f32, 5, 8>::new(Settings::default())?;
     let s = opt.solve(&p, &start, Start::Cold)?;
-    let converged = s.status == ergo_core::optimal_posture::Status::Converged && s.info.feasible;
+    let converged =
+        s.status == ergo_core::decide::optimal_posture::Status::Converged && s.info.feasible;
     Ok((
         s.before.objective,
         s.after.objective,

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use ergo_core::model::{BodyModel, LinkId};
+use ergo_core::body::model::{BodyModel, LinkId};
 use ergo_tests::subject;
 use serde_json::{Value, json};
 
@@ -39,7 +39,7 @@ fn export<const N: usize>(name: &str, model: &BodyModel<f64, N>) -> Value {
     let side = |i: usize| ["left", "right"][i];
     let mut hands = serde_json::Map::new();
     let mut feet = serde_json::Map::new();
-    for s in ergo_core::model::Side::BOTH {
+    for s in ergo_core::body::Side::BOTH {
         if let Ok(h) = model.hand(s) {
             hands.insert(
                 side(s.index()).into(),
@@ -65,8 +65,8 @@ fn export<const N: usize>(name: &str, model: &BodyModel<f64, N>) -> Value {
 /// The ten-muscle arm: the raw MoBL samples (the reference fits them on its
 /// own) and the model's other parameters.
 fn muscles() -> Result<Value, ergo_core::Error> {
-    let arm = ergo_core::muscle::ArmMuscles::<f64>::mobl()?;
-    let rows: Vec<Value> = ergo_core::muscle::MOBL
+    let arm = ergo_core::assess::muscle::ArmMuscles::<f64>::mobl()?;
+    let rows: Vec<Value> = ergo_core::assess::muscle::MOBL
         .iter()
         .map(|(name, f0, l_opt, pennation, samples)| {
             json!({"name": name, "max_force": f0, "optimal_length": l_opt, "pennation_deg": pennation, "samples": samples.iter().map(|s| s.to_vec()).collect::<Vec<_>>()})

@@ -9,8 +9,8 @@ use std::time::Instant;
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, ZeroConeT};
-use ergo_core::handload::{Contact, HandLoad};
-use ergo_core::qp::{QpSolver, Settings, Status};
+use ergo_core::decide::handload::{Contact, HandLoad};
+use ergo_core::decide::qp::{QpSolver, Settings, Status};
 use ergo_tests::random_qp::{Rng, generate};
 use nalgebra::{Isometry3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 use serde_json::json;
