@@ -20,6 +20,7 @@
 //! | [`assess`] | manipulability ellipsoids, the Hill-muscle arm and muscular manipulability, the workspace scan, fatigue and endurance | peternel2021 eq. 7-12, kim2021 eq. 16-18 |
 //! | [`decide`] | the active-set QP, the hand-load QP, the ergonomic posture optimiser | vanderspaa2020 eq. 1, kim2021 eq. 9-15, 19 |
 //! | [`robot`] | LBR iiwa 14 kinematics and dynamics, Cartesian impedance, trajectories, retargeting, the push detector, the hand-over target, the task state machine | kim2019 eq. 8-10, Fig. 4; kim2021 §3.2 |
+//! | [`time`] | the caller's timestamps ([`time::Instant`]) and spans: time comes in as data | |
 //! | [`math`] | the scalar trait, Cholesky, triangular solves, least squares and the one-sided Jacobi SVD every layer shares | |
 //!
 //! The crate root re-exports the types every layer uses: [`Error`], [`Input`],
@@ -72,6 +73,7 @@ pub mod error;
 pub mod math;
 pub mod observe;
 pub mod robot;
+pub mod time;
 
 pub use body::Side;
 pub use error::{Error, Input};
