@@ -17,7 +17,7 @@ use ergo_fri::{
     Client, ClientCommandMode, CommandMode, Config, Cycle, Monitoring, Session, SessionState,
     Setpoint, Version,
 };
-use ergo_hal_sim::lbr::{LbrSim, Overlay, SimConfig, Wire};
+use ergo_hal_sim::lbr::{LbrConfig, LbrSim, Overlay, Wire};
 
 /// Sine amplitude (rad) and frequency (Hz) on A4.
 const AMPLITUDE: f64 = 0.2;
@@ -44,18 +44,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let cycles = |s: f64| (s / dt).round() as u64;
     let version = Version::V2_7;
     let socket = UdpSocket::bind("127.0.0.1:0")?;
-    let mut config = SimConfig::new(
-        Wire::Sunrise(version),
-        socket.local_addr()?,
-        cycles(LEAD_S + OVERLAY_S + 0.5),
-    );
+    let mut config = LbrConfig::new(Wire::Sunrise(version), cycles(LEAD_S + OVERLAY_S + 0.5));
     config.send_period_ms = period;
     config.overlays = vec![Overlay {
         start: cycles(LEAD_S),
         end: cycles(LEAD_S + OVERLAY_S),
         mode: ClientCommandMode::JointPosition,
     }];
-    let sim = LbrSim::spawn(config)?;
+    let sim = LbrSim::spawn(config, socket.local_addr()?)?;
     println!(
         "simulated LBR iiwa 14 at {}, FRI 2.7, send period {period} ms",
         sim.addr()

@@ -18,9 +18,10 @@ use ergo_fri::{
     Action, Client, ClientCommandMode, CommandMode, Config, Counters, Cycle, HoldReason,
     Monitoring, Session, SessionState, Setpoint, Version,
 };
+use ergo_hal_sim::faults::{Faults, Window};
 use ergo_hal_sim::hand::{Bus, HandParams, Object, RealTime, SimHand};
-use ergo_hal_sim::lbr::{LbrSim, Overlay, Report, SimConfig, Wire};
-use ergo_hal_sim::suit::{self, Character, Streamer, Suit, SuitConfig};
+use ergo_hal_sim::lbr::{LbrConfig, LbrSim, Overlay, Report, Wire};
+use ergo_hal_sim::suit::{Character, Streamer, Suit, SuitConfig};
 use ergo_hal_sim::worker::{self, SharedWorker, Worker, WorkerConfig, WorkerEvent};
 use ergo_mvn::mapping::Mapping;
 use ergo_mvn::receiver::{BodyState, Receiver, ReceiverConfig, ReceiverStats};
@@ -234,9 +235,12 @@ fn start_suit(
         meta_every: 120,
         start_of_day_ms: 0,
     })?;
-    let faults = suit::Faults {
-        stall: scenario.faults.suit_stall.map(|w| (w.from, w.to)),
-        ..suit::Faults::default()
+    let faults = Faults {
+        stall: scenario
+            .faults
+            .suit_stall
+            .map(|w| Window::from_secs_f64(w.from, w.to)),
+        ..Faults::default()
     };
     Ok(Streamer::start(suit, faults, target)?)
 }
@@ -255,7 +259,7 @@ fn start_lbr(
 ) -> std::io::Result<LbrSim> {
     let dt = f64::from(PERIOD_MS) * 1e-3;
     let cycles = (scenario.timeline.end / dt).round() as u64;
-    let mut config = SimConfig::new(Wire::Sunrise(Version::V2_7), client, cycles);
+    let mut config = LbrConfig::new(Wire::Sunrise(Version::V2_7), cycles);
     config.send_period_ms = PERIOD_MS;
     config.start = (*q0).into();
     config.overlays = vec![Overlay {
@@ -264,10 +268,10 @@ fn start_lbr(
         mode: ClientCommandMode::Torque,
     }];
     if let Some((w, p)) = scenario.faults.fri_loss {
-        config.faults.window = Some(((w.from / dt) as u64, (w.to / dt) as u64));
-        config.faults.reply_loss = p;
+        config.reply_faults.window = Some(Window::from_secs_f64(w.from, w.to));
+        config.reply_faults.loss = p;
     }
-    LbrSim::spawn(config)
+    LbrSim::spawn(config, client)
 }
 
 /// Plays `scenario` in real time and returns what happened.

@@ -48,5 +48,5 @@ pub mod socketcand;
 pub use bus::{Bus, Port};
 pub use dynamics::Object;
 pub use realtime::RealTime;
-pub use slave::{Faults, HandParams, SimHand};
+pub use slave::{HandParams, SimHand};
 pub use socketcand::Bridge;

@@ -28,20 +28,68 @@
 //!   in the model; `Vertical_Pelvis` and `Vertical_T8` decompose the world
 //!   orientation.
 //!
-//! Faults ([`Faults`]): loss, duplication, reordering, truncation, and a
-//! stalled stream, drawn from a seeded generator so tests are repeatable.
+//! Faults come from the shared vocabulary of [`faults`](crate::faults):
+//! the value faults of [`Suit::set_faults`] act on one segment position
+//! (types 02 and 21) per character and sample before encoding; loss,
+//! delay, duplication, reordering, corruption, truncation and a stalled
+//! stream act on the datagrams in a [`Link`], in the caller's time. In
+//! virtual time the caller samples the suit, sends the datagrams into the
+//! link and takes out what is due; [`Streamer`] does the same on the
+//! machine's clock over UDP.
+//!
+//! ```
+//! use ergo_core::body::anthropometry::{Anthropometry, Sex};
+//! use ergo_core::body::kinematics::Posture;
+//! use ergo_core::time::Instant;
+//! use ergo_hal_sim::faults::Faults;
+//! use ergo_hal_sim::link::Link;
+//! use ergo_hal_sim::suit::{Character, Suit, SuitConfig, scripts};
+//!
+//! let a = Anthropometry::de_leva(Sex::Female, 60.0, 1.65)?;
+//! let mut suit = Suit::new(SuitConfig {
+//!     rate_hz: 60.0,
+//!     characters: vec![Character {
+//!         id: 0,
+//!         name: "worker".into(),
+//!         anthropometry: a,
+//!         script: scripts::lifting(&a, 2.0),
+//!         props: 0,
+//!         fingers: false,
+//!     }],
+//!     split_items: None,
+//!     meta_every: 0,
+//!     start_of_day_ms: 0,
+//! })?;
+//! let mut link = Link::new(Faults { loss: 0.5, seed: 3, ..Faults::default() });
+//! let mut received = 0;
+//! for k in 0..10 {
+//!     let t = f64::from(k) * suit.period();
+//!     let now = Instant::from_micros((t * 1e6).round() as u64);
+//!     // The caller's own posture for this sample (here: the zero posture).
+//!     for d in suit.sample_with(t, |_id, _t| Posture::zero())? {
+//!         link.send(now, d);
+//!     }
+//!     while let Some(_datagram) = link.recv(now) {
+//!         received += 1;
+//!     }
+//! }
+//! assert_eq!(received, link.counts().delivered);
+//! assert_eq!(link.counts().sent, 50); // five datagrams per sample
+//! assert!(received < 50);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
 
 use ergo_core::body::Side;
 use ergo_core::body::anthropometry::Anthropometry;
 use ergo_core::body::kinematics::{Kinematics, Posture};
 use ergo_core::body::model::{BodyModel, LinkId};
 use ergo_core::body::presets::whole_body;
+use ergo_core::time::Instant;
 use ergo_mvn::mapping::{WHOLE_BODY, decompose};
 use ergo_mvn::reassembly::split;
 use ergo_mvn::segments::{FINGER_SEGMENTS, JOINT_TABLE, Segment, SegmentKind};
@@ -50,6 +98,9 @@ use ergo_mvn::{
     MessageType, MetaData, QuatPose, TimeCode,
 };
 use nalgebra::{Matrix3, Rotation3, SVector, UnitQuaternion, Vector3};
+
+use crate::faults::{FaultCounts, Faults, Injector};
+use crate::link::Link;
 
 /// Joint count of the simulated body.
 const N: usize = whole_body::JOINTS;
@@ -151,6 +202,7 @@ pub struct Suit {
     meta_every: u32,
     start_of_day_ms: u64,
     sample: u32,
+    values: Injector,
 }
 
 impl std::fmt::Debug for Worker {
@@ -245,12 +297,15 @@ impl Worker {
         Ok(f)
     }
 
-    fn frames(&self, t: f64) -> Result<[Frame; 3], SuitError> {
-        let s = &self.character.script;
+    fn frames(
+        &self,
+        posture: &dyn Fn(f64) -> Posture<f64, N>,
+        t: f64,
+    ) -> Result<[Frame; 3], SuitError> {
         Ok([
-            self.frame(&s(t - H))?,
-            self.frame(&s(t))?,
-            self.frame(&s(t + H))?,
+            self.frame(&posture(t - H))?,
+            self.frame(&posture(t))?,
+            self.frame(&posture(t + H))?,
         ])
     }
 }
@@ -297,6 +352,7 @@ impl Suit {
             meta_every: config.meta_every,
             start_of_day_ms: config.start_of_day_ms,
             sample: 0,
+            values: Injector::new(Faults::default()),
         })
     }
 
@@ -324,13 +380,63 @@ impl Suit {
         self.worker(id).map(|b| (b.character.script)(t))
     }
 
+    /// The value faults (those of `faults` that act before encoding: NaN
+    /// and spikes, in `faults.window`) from the next sample on: per
+    /// character and sample, one coordinate of one segment position of
+    /// types 02 and 21; the generator restarts from `faults.seed`.
+    pub fn set_faults(&mut self, faults: Faults) {
+        self.values.set_faults(faults);
+    }
+
+    /// The value faults injected so far.
+    #[must_use]
+    pub fn fault_counts(&self) -> &FaultCounts {
+        self.values.counts()
+    }
+
     /// Every datagram of the next sample at time `t` (s), all characters,
     /// in the order 12 (when due), 02, 20, 21, 24, 25; advances the sample counter.
+    ///
+    /// # Errors
+    /// A posture the model refuses (non-finite), or an emitter error.
     pub fn sample(&mut self, t: f64) -> Result<Vec<Vec<u8>>, SuitError> {
+        self.emit(t, None)
+    }
+
+    /// Like [`sample`](Self::sample), with the postures from `posture(id,
+    /// t)` (character id, time) instead of the characters' scripts: the
+    /// caller hands the postures in, so a simulation stepped in one thread
+    /// needs no shared worker.
+    ///
+    /// # Errors
+    /// As [`sample`](Self::sample).
+    pub fn sample_with(
+        &mut self,
+        t: f64,
+        posture: impl Fn(u8, f64) -> Posture<f64, N>,
+    ) -> Result<Vec<Vec<u8>>, SuitError> {
+        self.emit(t, Some(&posture))
+    }
+
+    /// The datagrams of one sample, the postures from `posture` or else
+    /// from the scripts.
+    fn emit(
+        &mut self,
+        t: f64,
+        posture: Option<&dyn Fn(u8, f64) -> Posture<f64, N>>,
+    ) -> Result<Vec<Vec<u8>>, SuitError> {
+        let mut values = std::mem::take(&mut self.values);
         let mut out = Vec::new();
-        for worker in &self.workers {
-            self.emit_character(worker, t, &mut out)?;
-        }
+        let result = self.workers.iter().try_for_each(|worker| {
+            let (id, script) = (worker.character.id, &worker.character.script);
+            let at = |t: f64| match posture {
+                Some(p) => p(id, t),
+                None => script(t),
+            };
+            self.emit_character(worker, t, &at, &mut values, &mut out)
+        });
+        self.values = values;
+        result?;
         self.sample = self.sample.wrapping_add(1);
         Ok(out)
     }
@@ -339,6 +445,8 @@ impl Suit {
         &self,
         worker: &Worker,
         t: f64,
+        posture: &dyn Fn(f64) -> Posture<f64, N>,
+        values: &mut Injector,
         out: &mut Vec<Vec<u8>>,
     ) -> Result<(), SuitError> {
         let c = &worker.character;
@@ -372,30 +480,11 @@ impl Suit {
             )?;
             push(len, &buf, out);
         }
-        let frames = worker.frames(t)?;
+        let frames = worker.frames(posture, t)?;
         let now = &frames[1];
-        let [before, poses, after] = frames.each_ref().map(|f| pose_items(f, c));
-        let len = Message::emit_items(
-            &header(MessageType::PoseQuaternion),
-            &poses.iter().map(quat_pose).collect::<Vec<_>>(),
-            &mut buf,
-        )?;
-        match self.split_items {
-            Some(per) => {
-                let mut scratch = vec![0u8; 4096];
-                split(&buf[..len], per, &mut scratch, |p| out.push(p.to_vec()))?;
-            }
-            None => push(len, &buf, out),
-        }
-        let posture = (c.script)(t);
-        let len = Message::emit_items(
-            &header(MessageType::JointAngles),
-            &joint_items(now, &posture.q),
-            &mut buf,
-        )?;
-        push(len, &buf, out);
+        let [before, mut poses, after] = frames.each_ref().map(|f| pose_items(f, c));
         // Type 21 follows the item order of type 02 (body, props, fingers; §4.7).
-        let linear: Vec<LinearKinematics> = poses
+        let mut linear: Vec<LinearKinematics> = poses
             .iter()
             .zip(before.iter().zip(&after))
             .map(|(p, (b, a))| {
@@ -408,6 +497,30 @@ impl Suit {
                 }
             })
             .collect();
+        // A faulty position is sent as such in 02 and 21 alike.
+        value_faults(values, instant(t), &mut poses);
+        for (l, p) in linear.iter_mut().zip(&poses) {
+            l.position = f32s(&p.1);
+        }
+        let len = Message::emit_items(
+            &header(MessageType::PoseQuaternion),
+            &poses.iter().map(quat_pose).collect::<Vec<_>>(),
+            &mut buf,
+        )?;
+        match self.split_items {
+            Some(per) => {
+                let mut scratch = vec![0u8; 4096];
+                split(&buf[..len], per, &mut scratch, |p| out.push(p.to_vec()))?;
+            }
+            None => push(len, &buf, out),
+        }
+        let posture = posture(t);
+        let len = Message::emit_items(
+            &header(MessageType::JointAngles),
+            &joint_items(now, &posture.q),
+            &mut buf,
+        )?;
+        push(len, &buf, out);
         let len = Message::emit_items(&header(MessageType::LinearKinematics), &linear, &mut buf)?;
         push(len, &buf, out);
         let [v, a] = differences(&frames[0].com, &now.com, &frames[2].com);
@@ -437,6 +550,20 @@ impl Suit {
 
 /// A pose item in f64: wire ID, position, orientation.
 type PoseItem = (i32, Vector3<f64>, Matrix3<f64>);
+
+/// `t` seconds (not negative) as an [`Instant`], to the microsecond.
+fn instant(t: f64) -> Instant {
+    Instant::from_micros((t.max(0.0) * 1e6).round() as u64)
+}
+
+/// The value faults of one sample on the pose positions.
+fn value_faults(values: &mut Injector, now: Instant, poses: &mut [PoseItem]) {
+    let mut p: Vec<f64> = poses.iter().flat_map(|p| p.1.iter().copied()).collect();
+    values.values(now, &mut p);
+    for (item, xyz) in poses.iter_mut().zip(p.chunks_exact(3)) {
+        item.1 = Vector3::from_column_slice(xyz);
+    }
+}
 
 /// The pose items in type-02 order: body segments, then props, then left
 /// and right fingers.
@@ -512,117 +639,6 @@ fn relative_angles(f: &Frame, parent: i32, child: i32) -> [f64; 3] {
     [b, c, -a]
 }
 
-/// Which faults to inject, each with a probability per datagram.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Faults {
-    /// Drop the datagram.
-    pub loss: f64,
-    /// Send it twice.
-    pub duplicate: f64,
-    /// Hold it back and send it after the next one.
-    pub reorder: f64,
-    /// Cut it short at a random length.
-    pub truncate: f64,
-    /// Send nothing between these times (s): a stalled stream.
-    pub stall: Option<(f64, f64)>,
-    /// Seed of the generator.
-    pub seed: u64,
-}
-
-/// Counts of what the injector did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct FaultStats {
-    /// Datagrams passed on unchanged.
-    pub passed: u64,
-    /// Dropped.
-    pub lost: u64,
-    /// Duplicated.
-    pub duplicated: u64,
-    /// Reordered.
-    pub reordered: u64,
-    /// Truncated.
-    pub truncated: u64,
-    /// Withheld while stalled.
-    pub stalled: u64,
-}
-
-/// Applies [`Faults`] to a stream of datagrams.
-#[derive(Debug)]
-pub struct FaultInjector {
-    faults: Faults,
-    state: u64,
-    held: Option<Vec<u8>>,
-    stats: FaultStats,
-}
-
-impl FaultInjector {
-    /// An injector with the given faults.
-    pub fn new(faults: Faults) -> Self {
-        Self {
-            faults,
-            state: faults.seed ^ 0x9e37_79b9_7f4a_7c15,
-            held: None,
-            stats: FaultStats::default(),
-        }
-    }
-
-    /// The counters.
-    pub fn stats(&self) -> FaultStats {
-        self.stats
-    }
-
-    /// A uniform number in [0, 1) (splitmix64).
-    fn uniform(&mut self) -> f64 {
-        self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn chance(&mut self, p: f64) -> bool {
-        p > 0.0 && self.uniform() < p
-    }
-
-    /// The datagrams to send at time `t` in place of `datagrams`.
-    pub fn apply(&mut self, t: f64, datagrams: Vec<Vec<u8>>) -> Vec<Vec<u8>> {
-        if self
-            .faults
-            .stall
-            .is_some_and(|(from, to)| (from..to).contains(&t))
-        {
-            self.stats.stalled += datagrams.len() as u64;
-            return Vec::new();
-        }
-        let mut out = Vec::new();
-        for mut d in datagrams {
-            if self.chance(self.faults.loss) {
-                self.stats.lost += 1;
-                continue;
-            }
-            if self.chance(self.faults.truncate) {
-                let keep = (self.uniform() * d.len() as f64) as usize;
-                d.truncate(keep);
-                self.stats.truncated += 1;
-            } else {
-                self.stats.passed += 1;
-            }
-            if self.chance(self.faults.duplicate) {
-                out.push(d.clone());
-                self.stats.duplicated += 1;
-            }
-            if self.held.is_none() && self.chance(self.faults.reorder) {
-                self.held = Some(d);
-                self.stats.reordered += 1;
-                continue;
-            }
-            out.push(d);
-            out.extend(self.held.take());
-        }
-        out
-    }
-}
-
 /// A suit streaming in real time on its own thread; stops when dropped.
 #[derive(Debug)]
 pub struct Streamer {
@@ -631,24 +647,39 @@ pub struct Streamer {
 }
 
 impl Streamer {
-    /// Streams `suit` from 127.0.0.1 to `target` at the suit's rate, with `faults`.
+    /// Streams `suit` from 127.0.0.1 to `target` at the suit's rate, with
+    /// `faults`: its value faults on the suit ([`Suit::set_faults`]), the
+    /// others on the datagrams through a [`Link`], sample `k` sent at
+    /// `k / rate` after the start.
+    ///
+    /// # Errors
+    /// The socket's.
     pub fn start(mut suit: Suit, faults: Faults, target: SocketAddr) -> std::io::Result<Self> {
         let socket = UdpSocket::bind("127.0.0.1:0")?;
         let stop = Arc::new(AtomicBool::new(false));
         let flag = Arc::clone(&stop);
+        suit.set_faults(faults);
         let thread = std::thread::spawn(move || {
-            let mut faults = FaultInjector::new(faults);
-            let start = Instant::now();
-            let period = Duration::from_secs_f64(suit.period());
-            let mut next = start;
+            let mut link = Link::new(faults);
+            let start = std::time::Instant::now();
+            let mut k = 0u32;
             while !flag.load(Ordering::Relaxed) {
-                let t = next.duration_since(start).as_secs_f64();
-                for d in faults.apply(t, suit.sample(t)?) {
+                let t = f64::from(k) * suit.period();
+                let due = instant(t);
+                let now = Instant::from_micros(start.elapsed().as_micros() as u64);
+                if now >= due {
+                    for d in suit.sample(t)? {
+                        link.send(due, d);
+                    }
+                    k += 1;
+                }
+                while let Some(d) = link.recv(now) {
                     // A receiver that is not (yet) listening is not the suit's fault.
                     let _ = socket.send_to(&d, target);
                 }
-                next += period;
-                std::thread::sleep(next.saturating_duration_since(Instant::now()));
+                let next = link.next_due().map_or(due, |d| d.min(due));
+                let wait = next.since(Instant::from_micros(start.elapsed().as_micros() as u64));
+                std::thread::sleep(std::time::Duration::from_micros(wait.total_micros()));
             }
             Ok(())
         });
@@ -726,41 +757,67 @@ pub mod scripts {
 mod tests {
     use super::*;
 
-    fn stream(n: usize) -> Vec<Vec<u8>> {
-        (0..n).map(|i| vec![i as u8; 30]).collect()
+    fn suit() -> Suit {
+        let a = Anthropometry::de_leva(ergo_core::body::anthropometry::Sex::Male, 80.0, 1.8)
+            .expect("a");
+        Suit::new(SuitConfig {
+            rate_hz: 60.0,
+            characters: vec![Character {
+                id: 3,
+                name: "s".into(),
+                anthropometry: a,
+                script: scripts::lifting(&a, 2.0),
+                props: 0,
+                fingers: false,
+            }],
+            split_items: None,
+            meta_every: 0,
+            start_of_day_ms: 0,
+        })
+        .expect("suit")
     }
 
     #[test]
-    fn faults_are_repeatable_and_counted() {
-        let faults = Faults {
-            loss: 0.2,
-            duplicate: 0.2,
-            reorder: 0.2,
-            truncate: 0.2,
-            stall: Some((1.0, 2.0)),
-            seed: 42,
-        };
-        let run = || {
-            let mut f = FaultInjector::new(faults);
-            let out: Vec<_> = (0..30)
-                .flat_map(|k| f.apply(f64::from(k) * 0.1, stream(4)))
+    fn postures_handed_in_give_the_scripts_bytes() {
+        let (mut a, mut b) = (suit(), suit());
+        let a_script = scripts::lifting(
+            &Anthropometry::de_leva(ergo_core::body::anthropometry::Sex::Male, 80.0, 1.8)
+                .expect("a"),
+            2.0,
+        );
+        for k in 0..3 {
+            let t = f64::from(k) * 0.3;
+            let handed = b.sample_with(t, |id, t| {
+                assert_eq!(id, 3);
+                a_script(t)
+            });
+            assert_eq!(a.sample(t).expect("sample"), handed.expect("sample"));
+        }
+    }
+
+    #[test]
+    fn value_faults_change_one_segment_coordinate_before_encoding() {
+        let (mut clean, mut faulty) = (suit(), suit());
+        faulty.set_faults(Faults {
+            spike: 1.0,
+            spike_size: 0.25,
+            seed: 11,
+            ..Faults::default()
+        });
+        for k in 0..5 {
+            let t = f64::from(k) / 60.0;
+            let (c, f) = (clean.sample(t).expect("c"), faulty.sample(t).expect("f"));
+            let differing: Vec<usize> = c
+                .iter()
+                .zip(&f)
+                .map(|(c, f)| c.iter().zip(f).filter(|(a, b)| a != b).count())
                 .collect();
-            (out, f.stats())
-        };
-        let (a, sa) = run();
-        let (b, _) = run();
-        assert_eq!(a, b, "same seed, same faults");
-        assert!(sa.lost > 0 && sa.duplicated > 0 && sa.reordered > 0 && sa.truncated > 0);
-        // 1.0 ≤ t < 2.0: ten calls of four datagrams withheld.
-        assert_eq!(sa.stalled, 40);
-        assert!(a.iter().any(|d| d.len() < 30), "some truncated");
-    }
-
-    #[test]
-    fn no_faults_pass_everything_in_order() {
-        let mut f = FaultInjector::new(Faults::default());
-        assert_eq!(f.apply(0.0, stream(5)), stream(5));
-        assert_eq!(f.stats().passed, 5);
+            // 02 and 21 carry the spiked position (one f32 each); 20, 24, 25 do not.
+            assert!((1..=4).contains(&differing[0]), "{differing:?}");
+            assert!((1..=4).contains(&differing[2]), "{differing:?}");
+            assert_eq!([differing[1], differing[3], differing[4]], [0, 0, 0]);
+        }
+        assert_eq!(faulty.fault_counts().spiked, 5);
     }
 
     #[test]

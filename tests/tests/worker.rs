@@ -14,7 +14,7 @@ use ergo_core::body::Side;
 use ergo_core::body::anthropometry::{Anthropometry, Sex};
 use ergo_core::body::kinematics::{Kinematics, Posture};
 use ergo_core::body::presets::{sagittal, whole_body};
-use ergo_hal_sim::suit::{Character, Faults, Streamer, Suit, SuitConfig};
+use ergo_hal_sim::suit::{Character, Suit, SuitConfig};
 use ergo_hal_sim::worker::{
     PUSH_DIRECTION, SharedWorker, Worker, WorkerConfig, WorkerEvent, rest_arm, script,
     whole_body_from_sagittal,
@@ -544,10 +544,12 @@ fn a_poisoned_worker_keeps_streaming_its_last_posture() {
 
 #[test]
 fn the_stream_follows_the_worker() {
+    // One virtual clock: the worker stepped at 500 Hz, the suit sampled at
+    // 120 Hz, its datagrams decoded by ergo-mvn's receiver as they come.
     let worker: SharedWorker = Arc::new(Mutex::new(Worker::new(config()).expect("worker")));
     let model = sagittal::model(&anthropometry(), Side::Right).expect("model");
     let mut rx = receiver(Mapping::sagittal(&model, Side::Right).expect("mapping"));
-    let suit = Suit::new(SuitConfig {
+    let mut suit = Suit::new(SuitConfig {
         rate_hz: 120.0,
         characters: vec![character(&worker)],
         split_items: None,
@@ -555,18 +557,15 @@ fn the_stream_follows_the_worker() {
         start_of_day_ms: 0,
     })
     .expect("suit");
-    let start = Instant::now();
-    let streamer =
-        Streamer::start(suit, Faults::default(), rx.local_addr().expect("addr")).expect("streamer");
+    let (epoch, from) = (Instant::now(), SocketAddr::from(([127, 0, 0, 1], 9)));
     let low = Vector3::new(position().x + 0.5, position().y - 0.2, 0.6);
     worker.lock().expect("lock").set_hand_target(Some(low));
-    // Step the worker on the suit's clock until it has settled and the
-    // stream shows what the worker does (or give up after 20 s).
+    // Until the worker has settled and the stream shows what it does.
     let mut last = 0.0;
     let mut agreed = false;
     let mut seen = String::new();
-    while start.elapsed() < Duration::from_secs(20) && !agreed {
-        let t = start.elapsed().as_secs_f64();
+    for k in 1..=600 {
+        let t = f64::from(k) / 120.0;
         {
             let mut w = worker.lock().expect("lock");
             while last + DT <= t {
@@ -574,7 +573,9 @@ fn the_stream_follows_the_worker() {
                 w.step(last, DT).expect("step");
             }
         }
-        let _ = rx.poll(Duration::from_millis(2)).expect("poll");
+        for d in suit.sample(t).expect("sample") {
+            rx.handle(&d, from, epoch + Duration::from_secs_f64(t));
+        }
         let w = worker.lock().expect("lock");
         if let Some(state) = rx.latest()
             && t > 3.0
@@ -588,14 +589,17 @@ fn the_stream_follows_the_worker() {
                 q[whole_body::RIGHT_LEG],
                 q[whole_body::RIGHT_LEG + 3]
             );
-            agreed = (knee - q[whole_body::RIGHT_LEG + 3]).abs() < 0.02
+            if (knee - q[whole_body::RIGHT_LEG + 3]).abs() < 0.02
                 && (hip - q[whole_body::RIGHT_LEG]).abs() < 0.02
-                && hip > 0.2;
+                && hip > 0.2
+            {
+                agreed = true;
+                break;
+            }
         }
     }
-    streamer.stop().expect("stream");
     assert!(
         agreed,
-        "the streamed sagittal posture never matched the worker: {seen}"
+        "the streamed sagittal posture never matched the worker in 5 s: {seen}"
     );
 }

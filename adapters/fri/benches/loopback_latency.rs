@@ -13,7 +13,7 @@ use ergo_fri::{
     Client, ClientCommandMode, CommandMode, Config, Cycle, Monitoring, Session, SessionState,
     Setpoint, Version,
 };
-use ergo_hal_sim::lbr::{LbrSim, Overlay, SimConfig, Wire};
+use ergo_hal_sim::lbr::{LbrConfig, LbrSim, Overlay, Wire};
 
 const CYCLES: u64 = 10_000;
 
@@ -23,13 +23,13 @@ fn main() {
     }
     let v = Version::V2_7;
     let socket = UdpSocket::bind("127.0.0.1:0").expect("client socket");
-    let mut config = SimConfig::new(Wire::Sunrise(v), socket.local_addr().expect("addr"), CYCLES);
+    let mut config = LbrConfig::new(Wire::Sunrise(v), CYCLES);
     config.overlays = vec![Overlay {
         start: 200,
         end: CYCLES - 100,
         mode: ClientCommandMode::JointPosition,
     }];
-    let sim = LbrSim::spawn(config).expect("simulator");
+    let sim = LbrSim::spawn(config, socket.local_addr().expect("addr")).expect("simulator");
     let transport = UdpTransport::from_socket(socket, sim.addr(), Some(Duration::from_millis(500)))
         .expect("transport");
     let mut client = Client::new(

@@ -43,7 +43,10 @@ fn mvn_reassembly_corpus() {
 #[ignore = "writes the seed corpora"]
 fn write_seeds() {
     use ergo_core::body::anthropometry::{Anthropometry, Sex};
-    use ergo_hal_sim::suit::{Character, FaultInjector, Faults, Suit, SuitConfig, scripts};
+    use ergo_core::time::Instant;
+    use ergo_hal_sim::faults::Faults;
+    use ergo_hal_sim::link::Link;
+    use ergo_hal_sim::suit::{Character, Suit, SuitConfig, scripts};
 
     let a = Anthropometry::de_leva(Sex::Female, 62.0, 1.65).expect("anthropometry");
     let mut suit = Suit::new(SuitConfig {
@@ -61,7 +64,7 @@ fn write_seeds() {
         start_of_day_ms: 0,
     })
     .expect("suit");
-    let mut faults = FaultInjector::new(Faults {
+    let mut link: Link = Link::new(Faults {
         truncate: 0.3,
         duplicate: 0.2,
         reorder: 0.2,
@@ -69,7 +72,12 @@ fn write_seeds() {
         ..Faults::default()
     });
     let mut datagrams = suit.sample(0.0).expect("sample");
-    datagrams.extend(faults.apply(0.1, suit.sample(0.1).expect("sample")));
+    let at = Instant::from_millis(100);
+    for d in suit.sample(0.1).expect("sample") {
+        link.send(at, d);
+    }
+    link.flush();
+    datagrams.extend(std::iter::from_fn(|| link.recv(at)));
     let write = |target: &str, name: String, bytes: &[u8]| {
         let dir = corpus(target);
         std::fs::create_dir_all(&dir).expect("dir");

@@ -12,7 +12,9 @@ use std::time::{Duration, Instant};
 
 use ergo_core::body::anthropometry::{Anthropometry, Sex};
 use ergo_core::body::presets::whole_body;
-use ergo_hal_sim::suit::{Character, FaultInjector, Faults, Suit, SuitConfig, scripts};
+use ergo_hal_sim::faults::Faults;
+use ergo_hal_sim::link::Link;
+use ergo_hal_sim::suit::{Character, Suit, SuitConfig, scripts};
 use ergo_mvn::mapping::Mapping;
 use ergo_mvn::receiver::{Disposition, Receiver, ReceiverConfig};
 
@@ -136,18 +138,22 @@ fn faults_never_yield_wrong_or_older_states() {
     let mut suit = suit(&[0], None);
     let mut rx = receiver(ReceiverConfig::default());
     let tx = sender();
-    let mut faults = FaultInjector::new(Faults {
+    let mut link: Link = Link::new(Faults {
         loss: 0.1,
         duplicate: 0.15,
         reorder: 0.15,
         truncate: 0.1,
-        stall: None,
         seed: 7,
+        ..Faults::default()
     });
     let mut last = None;
     for k in 0..120 {
         let t = f64::from(k) * suit.period();
-        let out = faults.apply(t, suit.sample(t).expect("sample"));
+        let at = ergo_core::time::Instant::from_micros((t * 1e6).round() as u64);
+        for d in suit.sample(t).expect("sample") {
+            link.send(at, d);
+        }
+        let out: Vec<_> = std::iter::from_fn(|| link.recv(at)).collect();
         deliver(&tx, &mut rx, &out);
         if let Some(s) = rx.latest() {
             if let Some(prev) = last {
@@ -167,7 +173,7 @@ fn faults_never_yield_wrong_or_older_states() {
             }
         }
     }
-    let f = faults.stats();
+    let f = link.counts();
     assert!(
         f.lost > 0 && f.duplicated > 0 && f.reordered > 0 && f.truncated > 0,
         "{f:?}"

@@ -3,7 +3,8 @@
 //! disable, and the safe behaviours on a lost heartbeat, an over-current
 //! EMCY, a lossy bus and a silent node.
 
-use ergo_hal_sim::hand::{Bus, Faults, HandParams, Object, SimHand};
+use ergo_hal_sim::faults::{Faults, Window};
+use ergo_hal_sim::hand::{Bus, HandParams, Object, SimHand};
 use ergo_softhand::cia402::{State, od};
 use ergo_softhand::wire::emcy::Code;
 use ergo_softhand::wire::heartbeat::State as NmtState;
@@ -51,6 +52,23 @@ impl Rig {
         self.until(Command::Open, 2000, |s| {
             s.phase == Phase::Running && s.drive == Some(State::OperationEnabled)
         })
+    }
+}
+
+/// A node that sends nothing at all (crashed or disconnected).
+fn silent() -> Faults {
+    Faults {
+        stall: Some(Window::ALWAYS),
+        ..Faults::default()
+    }
+}
+
+/// Every frame lost with probability `p`.
+fn loss(p: f64, seed: u64) -> Faults {
+    Faults {
+        loss: p,
+        seed,
+        ..Faults::default()
     }
 }
 
@@ -146,13 +164,7 @@ fn a_silent_hand_is_stopped_as_heartbeat_lost() {
     let _ = rig.until(Command::Close(19_000), 3000, |s| {
         s.grasp == GraspState::Holding
     });
-    rig.hand.set_faults(
-        Faults {
-            silent: true,
-            ..Faults::default()
-        },
-        1,
-    );
+    rig.hand.set_faults(Faults::default(), silent());
     let s = rig.until(Command::Close(19_000), 200, |s| s.phase == Phase::Stopped);
     // Missing feedback is noticed first or the heartbeat is: both are safe.
     assert!(
@@ -168,7 +180,7 @@ fn a_silent_hand_is_stopped_as_heartbeat_lost() {
     }
     assert_eq!(rig.hand.drive_state(), State::QuickStopActive);
     // The hand speaks again; a reset reboots and reconfigures it.
-    rig.hand.set_faults(Faults::default(), 1);
+    rig.hand.set_faults(Faults::default(), Faults::default());
     let now = rig.now_us;
     rig.driver.master_mut().reset(now);
     let s = rig.enabled();
@@ -229,14 +241,7 @@ fn an_over_current_emcy_stops_and_a_reset_resumes() {
 #[test]
 fn a_lossy_bus_is_survived_and_counted() {
     let mut rig = Rig::new();
-    rig.hand.set_faults(
-        Faults {
-            drop_rx: 0.02,
-            drop_tx: 0.02,
-            silent: false,
-        },
-        7,
-    );
+    rig.hand.set_faults(loss(0.02, 7), loss(0.02, 8));
     // SDO retries carry the configuration through 2 % loss each way.
     let _ = rig.enabled();
     let s = rig.until(Command::Close(15_000), 4000, |s| {
@@ -245,7 +250,7 @@ fn a_lossy_bus_is_survived_and_counted() {
     assert_eq!(s.phase, Phase::Running);
     let c = *rig.driver.master().counters();
     assert!(c.missed_feedback > 0, "{c:?} {:?}", rig.hand.counters());
-    assert!(rig.hand.counters().dropped > 0);
+    assert!(rig.hand.rx_faults().lost > 0 && rig.hand.tx_faults().lost > 0);
 }
 
 /// Records what the hand sends during boot → enable → grasp → hold, as the
@@ -321,13 +326,7 @@ fn without_fresh_feedback_the_target_is_frozen_then_the_hand_stopped() {
     let s = rig.until(Command::Close(19_000), 3000, |s| s.target > 5000);
     assert_eq!(s.grasp, GraspState::Closing);
     // Every frame of the hand is lost from now on.
-    rig.hand.set_faults(
-        Faults {
-            drop_tx: 1.0,
-            ..Faults::default()
-        },
-        3,
-    );
+    rig.hand.set_faults(Faults::default(), loss(1.0, 3));
     let _ = rig.tick(Command::Close(19_000)); // the last TPDO already queued
     let frozen = rig.tick(Command::Close(19_000)).target;
     for _ in 0..4 {
@@ -343,13 +342,7 @@ fn without_fresh_feedback_the_target_is_frozen_then_the_hand_stopped() {
 #[test]
 fn a_hand_that_never_boots_is_reported() {
     let mut rig = Rig::new();
-    rig.hand.set_faults(
-        Faults {
-            silent: true,
-            ..Faults::default()
-        },
-        1,
-    );
+    rig.hand.set_faults(Faults::default(), silent());
     // Three NMT resets, 500 ms apart.
     let s = rig.until(Command::Open, 2000, |s| s.phase == Phase::Stopped);
     assert_eq!(s.fault, Some(Fault::NoBootUp));
@@ -397,13 +390,7 @@ fn an_sdo_server_that_stops_answering_times_out_after_one_retry() {
     let mut rig = Rig::new();
     // The hand boots (its boot-up goes out), then hears nothing more.
     let _ = rig.tick(Command::Open);
-    rig.hand.set_faults(
-        Faults {
-            drop_rx: 1.0,
-            ..Faults::default()
-        },
-        5,
-    );
+    rig.hand.set_faults(loss(1.0, 5), Faults::default());
     let s = rig.until(Command::Open, 500, |s| s.phase == Phase::Stopped);
     assert!(
         matches!(s.fault, Some(Fault::SdoTimeout(_))),

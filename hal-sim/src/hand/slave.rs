@@ -2,9 +2,15 @@
 //! producer and consumer (the qb watchdog, fact sheet section 2.7), the SDO
 //! server over [`Dictionary`], TPDO1 on SYNC and RPDO1 on receipt, EMCY, the
 //! CiA 402 [`Drive`], the 1 kHz [`dynamics`](super::dynamics), and fault
-//! injection (dropped frames, a silent node, an over-current fault).
+//! injection: the shared vocabulary of [`faults`](crate::faults) on the
+//! frames it receives and on those it sends, each direction through a
+//! [`Link`] in the caller's time (a silent node is a send stall over all
+//! of time), value faults on the position feedback of TPDO1 (ticks: a
+//! spike adds `spike_size` ticks, a NaN reads as 0), and an over-current
+//! fault.
 
 use embedded_can::Frame;
+use ergo_core::time::Instant;
 use ergo_softhand::CanFrame;
 use ergo_softhand::cia402::{State, mode, status};
 use ergo_softhand::wire::cob::{self, Cob};
@@ -17,6 +23,8 @@ use super::bus::Port;
 use super::drive::Drive;
 use super::dynamics::{Hand, Mechanics, Object};
 use super::od::{Dictionary, Identity};
+use crate::faults::{FaultCounts, Faults};
+use crate::link::Link;
 
 /// Statusword bit 10 (target reached) within this many ticks of the target.
 const TARGET_WINDOW: f64 = 100.0;
@@ -53,24 +61,11 @@ impl Default for HandParams {
     }
 }
 
-/// Fault injection settings.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Faults {
-    /// Probability that a received frame is lost.
-    pub drop_rx: f64,
-    /// Probability that a frame the hand sends is lost.
-    pub drop_tx: f64,
-    /// The node sends nothing at all (a crashed or disconnected node).
-    pub silent: bool,
-}
-
 /// Counters of the simulated node.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct SimCounters {
     /// Frames received and handled.
     pub received: u64,
-    /// Frames the fault injection dropped (both directions).
-    pub dropped: u64,
     /// RPDOs not applied (wrong length, PDO disabled, wrong NMT state).
     pub rpdo_rejected: u64,
     /// SDO requests answered with an abort.
@@ -89,8 +84,8 @@ pub struct SimHand {
     drive: Drive,
     hand: Hand,
     object: Option<Object>,
-    faults: Faults,
-    rng: u64,
+    rx: Link<CanFrame>,
+    tx: Link<CanFrame>,
     now_us: u64,
     next_heartbeat_us: u64,
     master_seen_us: Option<u64>,
@@ -111,8 +106,8 @@ impl SimHand {
             drive: Drive::new(),
             hand: Hand::default(),
             object: None,
-            faults: Faults::default(),
-            rng: 0x9E37_79B9_7F4A_7C15,
+            rx: Link::new(Faults::default()),
+            tx: Link::new(Faults::default()),
             now_us: 0,
             next_heartbeat_us: 0,
             master_seen_us: None,
@@ -126,10 +121,25 @@ impl SimHand {
         self.object = object;
     }
 
-    /// Sets the fault injection; `seed` restarts the loss pattern.
-    pub fn set_faults(&mut self, faults: Faults, seed: u64) {
-        self.faults = faults;
-        self.rng = seed | 1;
+    /// The faults on the frames the hand receives (`rx`) and sends (`tx`,
+    /// whose value faults act on the TPDO's position feedback), from now
+    /// on, each generator restarted from its seed; frames already delayed
+    /// stay on their way, the counters go on.
+    pub fn set_faults(&mut self, rx: Faults, tx: Faults) {
+        self.rx.set_faults(rx);
+        self.tx.set_faults(tx);
+    }
+
+    /// What the faults did to the frames received.
+    #[must_use]
+    pub fn rx_faults(&self) -> &FaultCounts {
+        self.rx.counts()
+    }
+
+    /// What the faults did to the frames sent.
+    #[must_use]
+    pub fn tx_faults(&self) -> &FaultCounts {
+        self.tx.counts()
     }
 
     /// Injects an over-current: the drive faults (motor off), the error
@@ -170,21 +180,29 @@ impl SimHand {
         &self.counters
     }
 
-    /// One step at `now_us`: boot if needed, handle received frames, check
-    /// the master's heartbeat, advance the mechanics, send the heartbeat.
+    /// One step at `now_us` (µs of the caller's clock): boot if needed,
+    /// pass the frames due to the bus, handle received frames, check the
+    /// master's heartbeat, advance the mechanics, send the heartbeat.
     pub fn step(&mut self, now_us: u64) {
         let dt = now_us.saturating_sub(self.now_us).min(10_000) as f64 * 1e-6;
         self.now_us = now_us;
+        self.transmit_due();
         if self.nmt == NmtState::Unknown(0xFF) {
             self.boot(false);
         }
+        let now = self.now();
         for _ in 0..MAX_RX_PER_STEP {
             match self.port.try_receive() {
-                Ok(Some(_)) if self.lose(self.faults.drop_rx) => {}
-                Ok(Some(f)) => self.on_frame(&f),
+                Ok(Some(f)) => self.rx.send(now, f),
                 Ok(None) => break,
                 Err(_) => self.counters.overruns += 1,
             }
+        }
+        for _ in 0..MAX_RX_PER_STEP {
+            let Some(f) = self.rx.recv(now) else {
+                break;
+            };
+            self.on_frame(&f);
         }
         self.watch_master();
         self.drive.settle();
@@ -192,26 +210,20 @@ impl SimHand {
         self.heartbeat();
     }
 
-    /// Whether the fault injection loses this frame (xorshift64).
-    fn lose(&mut self, p: f64) -> bool {
-        if p <= 0.0 {
-            return false;
-        }
-        self.rng ^= self.rng << 13;
-        self.rng ^= self.rng >> 7;
-        self.rng ^= self.rng << 17;
-        let lost = (self.rng >> 11) as f64 / (1u64 << 53) as f64 > 1.0 - p;
-        if lost {
-            self.counters.dropped += 1;
-        }
-        lost
+    fn now(&self) -> Instant {
+        Instant::from_micros(self.now_us)
     }
 
+    /// Sends a frame through the send link, and what is due on the bus.
     fn send(&mut self, cob_id: u16, data: &[u8]) {
-        if self.faults.silent || self.lose(self.faults.drop_tx) {
-            return;
-        }
         if let Some(f) = CanFrame::standard(cob_id, data) {
+            self.tx.send(self.now(), f);
+        }
+        self.transmit_due();
+    }
+
+    fn transmit_due(&mut self) {
+        while let Some(f) = self.tx.recv(self.now()) {
             self.port.send(&f);
         }
     }
@@ -323,7 +335,14 @@ impl SimHand {
             return;
         }
         self.update_statusword();
-        if let Some(data) = self.od.tpdo_data() {
+        // The position feedback as the value faults report it.
+        let position = self.od.position;
+        let mut reported = [f64::from(position)];
+        self.tx.values(self.now(), &mut reported);
+        self.od.position = reported[0].round() as i32;
+        let data = self.od.tpdo_data();
+        self.od.position = position;
+        if let Some(data) = data {
             self.send(cob::TPDO1 + u16::from(self.params.node), &data);
         }
     }
