@@ -54,7 +54,9 @@
 //!   convention that adds it to the commanded one (KUKA does not publish
 //!   its convention). The external wrench acts in every mode; in position
 //!   control it only shows up in the reported torques (the position
-//!   controller is stiff).
+//!   controller is stiff). The message timestamp is the cycle's time on
+//!   the caller's clock (seconds since its epoch): the simulator reads no
+//!   clock of its own.
 //!
 //! Faults act on the controller → client datagrams
 //! ([`LbrConfig::faults`]) and on the replies ([`LbrConfig::reply_faults`]),

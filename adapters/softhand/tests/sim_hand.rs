@@ -399,3 +399,38 @@ fn an_sdo_server_that_stops_answering_times_out_after_one_retry() {
     );
     assert_eq!(rig.driver.master().counters().sdo_retries, 1);
 }
+
+#[test]
+fn spiked_position_feedback_reaches_the_master_as_sent() {
+    // Value faults on the hand's TPDO: every position feedback 500 ticks
+    // off, up or down, before encoding; the hand itself stays where it is.
+    let mut rig = Rig::new();
+    let _ = rig.enabled();
+    let _ = rig.until(Command::Close(12_000), 3000, |s| {
+        s.grasp == GraspState::Closed
+    });
+    rig.hand.set_faults(
+        Faults::default(),
+        Faults {
+            spike: 1.0,
+            spike_size: 500.0,
+            seed: 4,
+            ..Faults::default()
+        },
+    );
+    let (mut up, mut down) = (0, 0);
+    for k in 1..=20 {
+        // The hand answers the next SYNC with the position it has now; the
+        // master reads that TPDO one millisecond later.
+        let truth = rig.hand.dictionary().position;
+        let _ = rig.tick(Command::Close(12_000));
+        let s = rig.tick(Command::Close(12_000));
+        match s.position - truth {
+            500 => up += 1,
+            -500 => down += 1,
+            d => panic!("feedback {} for {truth}: off by {d}", s.position),
+        }
+        assert_eq!(rig.hand.tx_faults().spiked, 2 * k);
+    }
+    assert!(up > 0 && down > 0, "{up} up, {down} down");
+}
