@@ -779,19 +779,14 @@ mod tests {
 
     #[test]
     fn postures_handed_in_give_the_scripts_bytes() {
-        let (mut a, mut b) = (suit(), suit());
-        let a_script = scripts::lifting(
-            &Anthropometry::de_leva(ergo_core::body::anthropometry::Sex::Male, 80.0, 1.8)
-                .expect("a"),
-            2.0,
-        );
+        let (mut scripted, mut handed, same) = (suit(), suit(), suit());
         for k in 0..3 {
             let t = f64::from(k) * 0.3;
-            let handed = b.sample_with(t, |id, t| {
-                assert_eq!(id, 3);
-                a_script(t)
-            });
-            assert_eq!(a.sample(t).expect("sample"), handed.expect("sample"));
+            let from_caller = handed.sample_with(t, |id, t| same.posture(id, t).expect("id 3"));
+            assert_eq!(
+                scripted.sample(t).expect("sample"),
+                from_caller.expect("sample")
+            );
         }
     }
 
