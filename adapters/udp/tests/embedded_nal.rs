@@ -38,49 +38,63 @@ struct Toy {
     inbox: VecDeque<(Vec<u8>, SocketAddr)>,
     sent: Vec<(Vec<u8>, SocketAddr)>,
     busy: bool,
-    bound: Option<u16>,
+}
+
+/// A socket of the toy stack: bound to a port or not.
+#[derive(Default)]
+struct ToySocket {
+    port: Option<u16>,
 }
 
 #[derive(Debug, PartialEq)]
 struct NotBound;
 
 impl UdpClientStack for Toy {
-    type UdpSocket = ();
+    type UdpSocket = ToySocket;
     type Error = NotBound;
 
-    fn socket(&mut self) -> Result<(), NotBound> {
+    fn socket(&mut self) -> Result<ToySocket, NotBound> {
+        Ok(ToySocket::default())
+    }
+
+    fn connect(&mut self, _: &mut ToySocket, _: SocketAddr) -> Result<(), NotBound> {
         Ok(())
     }
 
-    fn connect(&mut self, _: &mut (), _: SocketAddr) -> Result<(), NotBound> {
-        Ok(())
-    }
-
-    fn send(&mut self, _: &mut (), _: &[u8]) -> nb::Result<(), NotBound> {
+    fn send(&mut self, _: &mut ToySocket, _: &[u8]) -> nb::Result<(), NotBound> {
         Err(nb::Error::Other(NotBound))
     }
 
-    fn receive(&mut self, _: &mut (), buf: &mut [u8]) -> nb::Result<(usize, SocketAddr), NotBound> {
-        self.bound.ok_or(nb::Error::Other(NotBound))?;
+    fn receive(
+        &mut self,
+        socket: &mut ToySocket,
+        buf: &mut [u8],
+    ) -> nb::Result<(usize, SocketAddr), NotBound> {
+        socket.port.ok_or(nb::Error::Other(NotBound))?;
         let (bytes, from) = self.inbox.pop_front().ok_or(nb::Error::WouldBlock)?;
         let n = bytes.len().min(buf.len());
         buf[..n].copy_from_slice(&bytes[..n]);
         Ok((n, from))
     }
 
-    fn close(&mut self, _: ()) -> Result<(), NotBound> {
+    fn close(&mut self, _: ToySocket) -> Result<(), NotBound> {
         Ok(())
     }
 }
 
 impl UdpFullStack for Toy {
-    fn bind(&mut self, _: &mut (), port: u16) -> Result<(), NotBound> {
-        self.bound = Some(port);
+    fn bind(&mut self, socket: &mut ToySocket, port: u16) -> Result<(), NotBound> {
+        socket.port = Some(port);
         Ok(())
     }
 
-    fn send_to(&mut self, _: &mut (), to: SocketAddr, buf: &[u8]) -> nb::Result<(), NotBound> {
-        self.bound.ok_or(nb::Error::Other(NotBound))?;
+    fn send_to(
+        &mut self,
+        socket: &mut ToySocket,
+        to: SocketAddr,
+        buf: &[u8],
+    ) -> nb::Result<(), NotBound> {
+        socket.port.ok_or(nb::Error::Other(NotBound))?;
         self.busy = !self.busy;
         if self.busy {
             return Err(nb::Error::WouldBlock);
@@ -92,6 +106,11 @@ impl UdpFullStack for Toy {
 
 fn addr(s: &str) -> SocketAddr {
     s.parse().expect("address")
+}
+
+/// A receive through `&mut`, as a session borrowing the socket does it.
+fn borrowed<U: Udp>(mut udp: U, buf: &mut [u8]) -> Result<Option<(usize, SocketAddr)>, U::Error> {
+    udp.try_recv(buf)
 }
 
 #[test]
@@ -107,9 +126,8 @@ fn an_embedded_nal_stack_behind_the_trait() {
     let mut buf = [0u8; 3];
     assert_eq!(udp.try_recv(&mut buf), Ok(Some((3, controller))));
     assert_eq!(buf, [1, 2, 3], "truncated to the buffer");
-    // Through `&mut`, as a session borrowing the socket would see it.
     assert_eq!(
-        (&mut udp).try_recv(&mut buf),
+        borrowed(&mut udp, &mut buf),
         Ok(Some((1, addr("192.0.2.9:4000"))))
     );
     assert_eq!(
@@ -126,7 +144,7 @@ fn an_embedded_nal_stack_behind_the_trait() {
 fn the_stack_errors_come_through() {
     let mut udp = Nal {
         stack: Toy::default(),
-        socket: (),
+        socket: ToySocket::default(),
     };
     assert_eq!(udp.try_recv(&mut [0; 8]), Err(NotBound));
     assert_eq!(udp.send_to(&[1], addr("192.0.2.1:1")), Err(NotBound));
