@@ -1,7 +1,9 @@
 //! Drives a joint-space sine overlay on joint A4 of a simulated KUKA LBR
 //! iiwa 14 through ergo-fri: hal-sim's controller runs on 127.0.0.1 and
 //! speaks FRI 2.7 (length + protobuf + CRC-32), ergo-fri's client follows
-//! its session states and commands `q = q_ipo + A sin(2π f t)`. The program
+//! its session states and commands `q = q_ipo + A sin(2π f t)`, answering
+//! each monitoring message once in the client's two phases (wait, then
+//! reply with the ticket). The program
 //! prints every session-state change and, every 0.5 s of the overlay, the
 //! tracking error between the commanded and the measured A4 position, then
 //! the client's event counters.
@@ -12,9 +14,9 @@
 use std::net::UdpSocket;
 use std::time::Duration;
 
-use ergo_fri::udp::UdpTransport;
+use ergo_fri::udp::StdSocket;
 use ergo_fri::{
-    Client, ClientCommandMode, CommandMode, Config, Cycle, Monitoring, Session, SessionState,
+    Answer, Client, ClientCommandMode, CommandMode, Config, Event, Received, Session, SessionState,
     Setpoint, Version,
 };
 use ergo_hal_sim::lbr::{LbrSim, Overlay, SimConfig, Wire};
@@ -60,40 +62,56 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "simulated LBR iiwa 14 at {}, FRI 2.7, send period {period} ms",
         sim.addr()
     );
-    let transport =
-        UdpTransport::from_socket(socket, sim.addr(), Some(Duration::from_millis(500)))?;
     let mut client = Client::new(
-        transport,
+        StdSocket::from_std(socket),
+        sim.addr(),
         Session::new(Config::lbr_iiwa_14(version, CommandMode::JointPosition))?,
     );
 
     let mut state = None;
     let mut active = 0u64;
-    let mut app = |m: &Monitoring| {
-        active += 1;
-        let mut q = m.ipo_joint_position().unwrap_or_default();
-        q[3] += AMPLITUDE * (2.0 * std::f64::consts::PI * FREQUENCY * active as f64 * dt).sin();
-        Setpoint {
-            joint_position: q,
-            ..Setpoint::default()
-        }
-    };
     let mut printed_at = 0u64;
     loop {
-        let outcome = match client.cycle(&mut app)? {
-            Cycle::Timeout => break,
-            Cycle::Handled(o) => o,
-            Cycle::Foreign | Cycle::Rejected(_) => continue,
+        // Phase 1: the newest monitoring message, decoded and judged.
+        let (ticket, answer, measured) = match client.wait(Duration::from_millis(500))? {
+            Received::Nothing => break,
+            Received::Foreign | Received::Rejected(_) => continue,
+            Received::Event(Event::Silent { state: s, .. }) => {
+                if state != Some(s) {
+                    println!("session state: {s:?}");
+                    state = Some(s);
+                }
+                if s == SessionState::Idle {
+                    break;
+                }
+                continue;
+            }
+            Received::Event(Event::Due(due)) => {
+                // The control cycle, once per message: a sine on A4 when the
+                // session will send it, a hold (which it ignores) otherwise.
+                let answer = if due.wants_setpoint() {
+                    active += 1;
+                    let mut q = due.monitoring.ipo_joint_position().unwrap_or_default();
+                    let t = active as f64 * dt;
+                    q[3] += AMPLITUDE * (2.0 * std::f64::consts::PI * FREQUENCY * t).sin();
+                    Answer::Command(Setpoint {
+                        joint_position: q,
+                        ..Setpoint::default()
+                    })
+                } else {
+                    Answer::Hold
+                };
+                let measured = due.monitoring.measured_joint_position();
+                (due.ticket, answer, measured)
+            }
         };
-        if state != Some(outcome.state) {
-            println!("session state: {:?}", outcome.state);
-            state = Some(outcome.state);
+        // Phase 2: the reply to that very message, clamped and sent.
+        let now = client.reply(ticket, answer)?.state;
+        if state != Some(now) {
+            println!("session state: {now:?}");
+            state = Some(now);
         }
-        let measured = client
-            .session()
-            .last_message()
-            .and_then(Monitoring::measured_joint_position);
-        if let (SessionState::CommandingActive, Some(measured)) = (outcome.state, measured) {
+        if let (SessionState::CommandingActive, Some(measured)) = (now, measured) {
             let n = client.counters().commands;
             if n >= printed_at + cycles(0.5) {
                 printed_at = n;
@@ -108,9 +126,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     (sent - measured[3]) * 1e3
                 );
             }
-        }
-        if outcome.state == SessionState::Idle {
-            break;
         }
     }
     let c = *client.counters();

@@ -13,7 +13,7 @@ use ergo_core::body::Side;
 use ergo_core::body::presets::sagittal;
 use ergo_core::robot::iiwa::{Iiwa14, IkSettings};
 use ergo_core::robot::task::{GripState, RobotLink, State, Transition};
-use ergo_fri::udp::UdpTransport;
+use ergo_fri::udp::StdSocket;
 use ergo_fri::{
     Action, Client, ClientCommandMode, CommandMode, Config, Counters, Cycle, HoldReason,
     Monitoring, Session, SessionState, Setpoint, Version,
@@ -299,10 +299,9 @@ pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn std::error::Error>> {
     let socket = UdpSocket::bind("127.0.0.1:0")?;
     let sim = start_lbr(scenario, &q0, socket.local_addr()?)?;
     let force = sim.external_force();
-    let transport =
-        UdpTransport::from_socket(socket, sim.addr(), Some(Duration::from_millis(500)))?;
     let mut client = Client::new(
-        transport,
+        StdSocket::from_std(socket),
+        sim.addr(),
         Session::new(Config::lbr_iiwa_14(
             Version::V2_7,
             CommandMode::JointPositionTorque,
@@ -341,7 +340,7 @@ pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn std::error::Error>> {
                 ..Setpoint::default()
             }
         };
-        let outcome = match client.cycle(&mut app)? {
+        let outcome = match client.cycle(Duration::from_millis(500), &mut app)? {
             Cycle::Timeout => break,
             Cycle::Handled(o) => o,
             Cycle::Foreign | Cycle::Rejected(_) => continue,

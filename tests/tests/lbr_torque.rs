@@ -20,7 +20,7 @@ use std::net::{SocketAddr, UdpSocket};
 use std::time::Duration;
 
 use ergo_core::robot::iiwa::Iiwa14;
-use ergo_fri::udp::UdpTransport;
+use ergo_fri::udp::StdSocket;
 use ergo_fri::{
     Client, ClientCommandMode, CommandMode, Config, Cycle, Joints, Monitoring, Session,
     SessionState, Setpoint, Version,
@@ -65,14 +65,12 @@ fn run(
     }];
     let sim = LbrSim::spawn(config).expect("simulator");
     sim.external_force().set(wrench);
-    let transport = UdpTransport::from_socket(socket, sim.addr(), Some(Duration::from_millis(300)))
-        .expect("transport");
     let client_mode = match mode {
         ClientCommandMode::Torque => CommandMode::JointPositionTorque,
         _ => CommandMode::JointPosition,
     };
     let session = Session::new(Config::lbr_iiwa_14(VERSION, client_mode)).expect("config");
-    let mut client = Client::new(transport, session);
+    let mut client = Client::new(StdSocket::from_std(socket), sim.addr(), session);
     let period_s = f64::from(PERIOD_MS) * 1e-3;
     let mut seen = Vec::new();
     let mut on_cycle = |m: &Monitoring| {
@@ -94,7 +92,10 @@ fn run(
     };
     let mut timeouts = 0;
     for _ in 0..(cycles * 4 + 100) {
-        match client.cycle(&mut on_cycle).expect("transport") {
+        match client
+            .cycle(Duration::from_millis(300), &mut on_cycle)
+            .expect("transport")
+        {
             Cycle::Timeout => timeouts += 1,
             Cycle::Handled(o) if o.state == SessionState::Idle => break,
             _ => timeouts = 0,

@@ -8,7 +8,7 @@
 use std::net::UdpSocket;
 use std::time::Duration;
 
-use ergo_fri::udp::UdpTransport;
+use ergo_fri::udp::StdSocket;
 use ergo_fri::{
     Client, ClientCommandMode, CommandMode, Config, Cycle, Monitoring, Session, SessionState,
     Setpoint, Version,
@@ -30,10 +30,9 @@ fn main() {
         mode: ClientCommandMode::JointPosition,
     }];
     let sim = LbrSim::spawn(config).expect("simulator");
-    let transport = UdpTransport::from_socket(socket, sim.addr(), Some(Duration::from_millis(500)))
-        .expect("transport");
     let mut client = Client::new(
-        transport,
+        StdSocket::from_std(socket),
+        sim.addr(),
         Session::new(Config::lbr_iiwa_14(v, CommandMode::JointPosition)).expect("config"),
     );
     let mut n = 0u64;
@@ -47,7 +46,10 @@ fn main() {
         }
     };
     loop {
-        match client.cycle(&mut app).expect("transport") {
+        match client
+            .cycle(Duration::from_millis(500), &mut app)
+            .expect("transport")
+        {
             Cycle::Timeout => break,
             Cycle::Handled(o) if o.state == SessionState::Idle => break,
             _ => {}

@@ -1,52 +1,56 @@
-//! The receive-handle-reply loop around a [`Session`], over any datagram
-//! transport: firmware implements [`Transport`] for its own UDP stack; the
-//! `std` feature provides `udp::UdpTransport`.
+//! The receive-answer loop around a [`Session`], over any [`Udp`] socket
+//! (`ergo-udp`): firmware implements `Udp` for its own stack; the `std`
+//! feature provides [`StdSocket`](crate::udp::StdSocket).
 //!
-//! One [`Client::cycle`] waits for a monitoring datagram (ignoring and
-//! counting datagrams from other addresses, at most [`MAX_FOREIGN`] per
-//! cycle), then takes every datagram already queued behind it, keeping only
-//! the newest (the older ones are stale: counted, never answered; byte-equal
-//! copies count as duplicates; at most [`MAX_DRAIN`] per cycle), hands it to
-//! the session and sends the reply.
-//! Every loop is bounded; nothing allocates.
+//! The client talks to one controller address. It works in the session's
+//! two phases:
+//!
+//! 1. [`Client::receive`] (without waiting: firmware calls it when its
+//!    stack signals data) or [`Client::wait`] (up to a timeout, for a
+//!    [`UdpWait`] socket) takes a monitoring datagram, ignoring and
+//!    counting datagrams from other addresses (at most [`MAX_FOREIGN`] per
+//!    call), then every datagram already queued behind it, keeping only the
+//!    newest (the older ones are stale: counted, never answered; byte-equal
+//!    copies count as duplicates; at most [`MAX_DRAIN`] per call), and
+//!    hands it to [`Session::receive`].
+//! 2. [`Client::reply`] gives the application's [`Answer`] to
+//!    [`Session::reply`] and sends the reply to the controller.
+//!
+//! [`Client::cycle`] runs both with a closure for the set-point. Every loop
+//! is bounded; nothing allocates.
 
+use core::net::SocketAddr;
+use core::time::Duration;
+
+use ergo_udp::{Udp, UdpWait};
+
+use crate::error::Error;
 use crate::frame::MAX_DATAGRAM_LEN;
-use crate::session::{Counters, Outcome, Session, Setpoint};
+use crate::session::{Answer, Counters, Event, Outcome, Session, Setpoint, Ticket};
 use crate::sunrise::Monitoring;
 
-/// Foreign datagrams skipped in one cycle before [`Cycle::Foreign`] is
+/// Foreign datagrams skipped in one call before [`Received::Foreign`] is
 /// returned.
 pub const MAX_FOREIGN: usize = 16;
-/// Queued datagrams examined in one cycle.
+/// Queued datagrams examined in one call.
 pub const MAX_DRAIN: usize = 16;
 
-/// A received datagram.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Datagram {
-    /// Bytes written into the buffer.
-    pub len: usize,
-    /// Whether it came from the configured controller address and port.
-    pub from_controller: bool,
+/// What [`Client::receive`] or [`Client::wait`] took.
+#[must_use = "a due message must be answered with `reply`"]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Received<'a> {
+    /// No datagram was queued (or none arrived before the timeout).
+    Nothing,
+    /// Only foreign datagrams arrived (at most [`MAX_FOREIGN`]).
+    Foreign,
+    /// The datagram did not decode (counted; nothing is due).
+    Rejected(Error),
+    /// The session's event for the newest controller datagram.
+    Event(Event<'a>),
 }
 
-/// A datagram link to the controller.
-pub trait Transport {
-    /// The transport's error.
-    type Error: core::fmt::Debug;
-
-    /// Waits for a datagram up to the transport's timeout; `None` on
-    /// timeout. A datagram longer than `buffer` is truncated to it (a `len`
-    /// beyond the buffer is taken as the buffer's length).
-    fn recv(&mut self, buffer: &mut [u8]) -> Result<Option<Datagram>, Self::Error>;
-
-    /// Returns a datagram that is already queued, without waiting.
-    fn try_recv(&mut self, buffer: &mut [u8]) -> Result<Option<Datagram>, Self::Error>;
-
-    /// Sends one datagram to the controller.
-    fn send(&mut self, datagram: &[u8]) -> Result<(), Self::Error>;
-}
-
-/// What one cycle did.
+/// What one [`Client::cycle`] did.
+#[must_use]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Cycle {
     /// No datagram before the timeout.
@@ -54,25 +58,55 @@ pub enum Cycle {
     /// Only foreign datagrams arrived (at most [`MAX_FOREIGN`]).
     Foreign,
     /// The datagram did not decode (counted; nothing sent).
-    Rejected(crate::Error),
+    Rejected(Error),
     /// The session handled a datagram.
     Handled(Outcome),
 }
 
-/// A session plus its transport and buffers.
+/// Why [`Client::reply`] sent nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReplyError<E> {
+    /// The session refused the reply or could not encode it.
+    Session(Error),
+    /// The socket failed to send it.
+    Udp(E),
+}
+
+impl<E: core::fmt::Debug> core::fmt::Display for ReplyError<E> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Session(e) => write!(f, "reply refused: {e}"),
+            Self::Udp(e) => write!(f, "reply not sent: {e:?}"),
+        }
+    }
+}
+
+impl<E: core::fmt::Debug> core::error::Error for ReplyError<E> {}
+
+/// A session plus its socket, the controller's address and the buffers.
 #[derive(Debug)]
-pub struct Client<T: Transport> {
-    transport: T,
+pub struct Client<U: Udp> {
+    udp: U,
+    controller: SocketAddr,
     session: Session,
     rx: [[u8; MAX_DATAGRAM_LEN]; 2],
     tx: [u8; MAX_DATAGRAM_LEN],
 }
 
-impl<T: Transport> Client<T> {
-    /// A client running `session` over `transport`.
-    pub fn new(transport: T, session: Session) -> Self {
+/// How the first controller datagram of a call arrived.
+enum First {
+    Nothing,
+    Foreign,
+    Got(usize),
+}
+
+impl<U: Udp> Client<U> {
+    /// A client running `session` over `udp`, talking to `controller`
+    /// (datagrams from any other address or port are foreign).
+    pub fn new(udp: U, controller: SocketAddr, session: Session) -> Self {
         Self {
-            transport,
+            udp,
+            controller,
             session,
             rx: [[0; MAX_DATAGRAM_LEN]; 2],
             tx: [0; MAX_DATAGRAM_LEN],
@@ -89,73 +123,129 @@ impl<T: Transport> Client<T> {
         self.session.counters()
     }
 
-    /// The transport.
-    pub fn transport(&self) -> &T {
-        &self.transport
+    /// The controller's address.
+    pub fn controller(&self) -> SocketAddr {
+        self.controller
     }
 
-    /// The transport, mutably.
-    pub fn transport_mut(&mut self) -> &mut T {
-        &mut self.transport
+    /// The socket.
+    pub fn udp(&self) -> &U {
+        &self.udp
     }
 
-    /// Runs one cycle; `app` gives the set-point in COMMANDING_ACTIVE.
-    pub fn cycle(
+    /// The socket, mutably.
+    pub fn udp_mut(&mut self) -> &mut U {
+        &mut self.udp
+    }
+
+    /// Phase 1 without waiting: the newest controller datagram already
+    /// queued, handed to the session.
+    pub fn receive(&mut self) -> Result<Received<'_>, U::Error> {
+        let first = self.first(|udp, buf| udp.try_recv(buf))?;
+        self.take(first)
+    }
+
+    /// Phase 2: answers the message of `ticket` (see [`Session::reply`]) and
+    /// sends the reply to the controller.
+    pub fn reply(
         &mut self,
-        app: &mut impl FnMut(&Monitoring) -> Setpoint,
-    ) -> Result<Cycle, T::Error> {
-        let mut len = match self.wait()? {
-            Wait::Timeout => return Ok(Cycle::Timeout),
-            Wait::Foreign => return Ok(Cycle::Foreign),
-            Wait::Got(len) => len,
+        ticket: Ticket,
+        answer: Answer,
+    ) -> Result<Outcome, ReplyError<U::Error>> {
+        let outcome = self
+            .session
+            .reply(ticket, answer, &mut self.tx)
+            .map_err(ReplyError::Session)?;
+        if let Some(reply) = self.tx.get(..outcome.len).filter(|r| !r.is_empty()) {
+            self.udp
+                .send_to(reply, self.controller)
+                .map_err(ReplyError::Udp)?;
+        }
+        Ok(outcome)
+    }
+
+    /// The first controller datagram into `rx[0]`, through `recv`.
+    fn first(
+        &mut self,
+        mut recv: impl FnMut(&mut U, &mut [u8]) -> Result<Option<(usize, SocketAddr)>, U::Error>,
+    ) -> Result<First, U::Error> {
+        for _ in 0..MAX_FOREIGN {
+            match recv(&mut self.udp, &mut self.rx[0])? {
+                None => return Ok(First::Nothing),
+                Some((len, from)) if from == self.controller => {
+                    return Ok(First::Got(len.min(MAX_DATAGRAM_LEN)));
+                }
+                Some(_) => self.session.counters_mut().foreign += 1,
+            }
+        }
+        Ok(First::Foreign)
+    }
+
+    /// Drains the queue behind the first datagram, keeping the newest, and
+    /// hands it to the session.
+    fn take(&mut self, first: First) -> Result<Received<'_>, U::Error> {
+        let mut len = match first {
+            First::Nothing => return Ok(Received::Nothing),
+            First::Foreign => return Ok(Received::Foreign),
+            First::Got(len) => len,
         };
         let [first, second] = &mut self.rx;
         let (mut current, mut spare) = (first, second);
         for _ in 0..MAX_DRAIN {
-            let Some(d) = self.transport.try_recv(spare)? else {
+            let Some((n, from)) = self.udp.try_recv(spare)? else {
                 break;
             };
-            let n = d.len.min(MAX_DATAGRAM_LEN);
-            if !d.from_controller {
-                self.session.counters_mut().foreign += 1;
+            let n = n.min(MAX_DATAGRAM_LEN);
+            let counters = self.session.counters_mut();
+            if from != self.controller {
+                counters.foreign += 1;
             } else if spare.get(..n) == current.get(..len) {
-                self.session.counters_mut().duplicates += 1;
+                counters.duplicates += 1;
             } else {
-                self.session.counters_mut().stale += 1;
+                counters.stale += 1;
                 core::mem::swap(&mut current, &mut spare);
                 len = n;
             }
         }
         let datagram = current.get(..len).unwrap_or_default();
-        match self.session.handle(datagram, &mut self.tx, app) {
-            Err(e) => Ok(Cycle::Rejected(e)),
-            Ok(outcome) => {
-                if let Some(reply) = self.tx.get(..outcome.len).filter(|r| !r.is_empty()) {
-                    self.transport.send(reply)?;
-                }
-                Ok(Cycle::Handled(outcome))
-            }
-        }
-    }
-
-    /// Waits for a controller datagram into `rx[0]`.
-    fn wait(&mut self) -> Result<Wait, T::Error> {
-        for _ in 0..MAX_FOREIGN {
-            match self.transport.recv(&mut self.rx[0])? {
-                None => {
-                    self.session.counters_mut().timeouts += 1;
-                    return Ok(Wait::Timeout);
-                }
-                Some(d) if d.from_controller => return Ok(Wait::Got(d.len.min(MAX_DATAGRAM_LEN))),
-                Some(_) => self.session.counters_mut().foreign += 1,
-            }
-        }
-        Ok(Wait::Foreign)
+        Ok(match self.session.receive(datagram) {
+            Err(e) => Received::Rejected(e),
+            Ok(event) => Received::Event(event),
+        })
     }
 }
 
-enum Wait {
-    Timeout,
-    Foreign,
-    Got(usize),
+impl<U: UdpWait> Client<U> {
+    /// Phase 1, waiting up to `timeout` for the first datagram (a timeout is
+    /// counted and gives [`Received::Nothing`]).
+    pub fn wait(&mut self, timeout: Duration) -> Result<Received<'_>, U::Error> {
+        let first = self.first(|udp, buf| udp.recv_timeout(buf, timeout))?;
+        if matches!(first, First::Nothing) {
+            self.session.counters_mut().timeouts += 1;
+        }
+        self.take(first)
+    }
+
+    /// Both phases: waits up to `timeout` for a message and answers it;
+    /// `app` gives the set-point when the session needs one.
+    pub fn cycle(
+        &mut self,
+        timeout: Duration,
+        app: &mut impl FnMut(&Monitoring) -> Setpoint,
+    ) -> Result<Cycle, U::Error> {
+        let (ticket, answer) = match self.wait(timeout)? {
+            Received::Nothing => return Ok(Cycle::Timeout),
+            Received::Foreign => return Ok(Cycle::Foreign),
+            Received::Rejected(e) => return Ok(Cycle::Rejected(e)),
+            Received::Event(Event::Silent { reason, state }) => {
+                return Ok(Cycle::Handled(Outcome::silent(reason, state)));
+            }
+            Received::Event(Event::Due(due)) => (due.ticket, due.answer_with(app)),
+        };
+        match self.reply(ticket, answer) {
+            Ok(outcome) => Ok(Cycle::Handled(outcome)),
+            Err(ReplyError::Session(e)) => Ok(Cycle::Rejected(e)),
+            Err(ReplyError::Udp(e)) => Err(e),
+        }
+    }
 }

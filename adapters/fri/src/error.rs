@@ -1,11 +1,13 @@
-//! The codec's error type: one small `Copy` enum that names what was wrong.
+//! The crate's error type: one small `Copy` enum that names what was wrong
+//! with a datagram, an output buffer or a reply's ticket.
 
 use core::fmt;
 
 /// A field of the Sunrise FRI schema, named in errors.
 pub type FieldName = &'static str;
 
-/// Why a datagram could not be decoded or a message could not be encoded.
+/// Why a datagram could not be decoded, a message could not be encoded, or
+/// a session refused a reply.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Error {
@@ -60,6 +62,11 @@ pub enum Error {
         /// Bytes the buffer has.
         available: usize,
     },
+    /// The reply's ticket is that of a message already answered.
+    AlreadyAnswered,
+    /// The reply's ticket is not the latest message's: a later datagram was
+    /// received (or failed to decode) since.
+    Superseded,
 }
 
 impl fmt::Display for Error {
@@ -94,6 +101,8 @@ impl fmt::Display for Error {
             Self::BufferTooSmall { needed, available } => {
                 write!(f, "output buffer holds {available} bytes, {needed} needed")
             }
+            Self::AlreadyAnswered => f.write_str("the ticket's message was already answered"),
+            Self::Superseded => f.write_str("the ticket's message was superseded by a later one"),
         }
     }
 }

@@ -13,13 +13,17 @@
 //!   u32le CRC-32`) framing; [`sunrise`]: the `Repr` layer ([`Monitoring`],
 //!   [`Command`]) with `parse` / `emit` / `buffer_len` and validation;
 //!   [`krc`]: the KRC FRI's fixed 916- and 376-byte structs.
-//! - [`session`]: the client's state handling and safety rules;
-//!   [`client`]: the receive-handle-reply loop over any [`Transport`];
-//!   `udp` (feature `std`): the `std::net::UdpSocket` transport.
+//! - [`session`]: the client's state handling and safety rules, in two
+//!   phases: [`Session::receive`] a datagram (an [`Event`]), then
+//!   [`Session::reply`] with the application's [`Answer`] for that very
+//!   message;
+//!   [`client`]: the receive-answer loop over any `ergo-udp` [`Udp`]
+//!   socket; `udp` (feature `std`): the `std::net::UdpSocket` socket.
 //!
 //! # Example
 //! One cycle of a session, without a network: the controller's monitoring
-//! message in COMMANDING_ACTIVE goes in, the clamped command comes out.
+//! message in COMMANDING_ACTIVE goes in, the application answers it, the
+//! clamped command comes out.
 //! ```
 //! use ergo_fri::*;
 //!
@@ -32,15 +36,18 @@
 //! let n = m.emit(v, &mut datagram)?;
 //!
 //! let mut session = Session::new(Config::lbr_iiwa_14(v, CommandMode::JointPosition)).expect("limits");
-//! let mut reply = [0u8; 1500];
+//! let Event::Due(due) = session.receive(&datagram[..n])? else { panic!("a reply is due") };
+//! assert_eq!(due.link, Link::Commanding);
 //! // The application wants A4 0.5 rad away: far more than one 1 ms step.
-//! let mut app = |m: &Monitoring| {
-//!     let mut q = m.ipo_joint_position().unwrap_or_default();
-//!     q[3] += 0.5;
-//!     Setpoint { joint_position: q, ..Setpoint::default() }
-//! };
-//! let outcome = session.handle(&datagram[..n], &mut reply, &mut app)?;
+//! let mut q = due.monitoring.ipo_joint_position().unwrap_or_default();
+//! q[3] += 0.5;
+//! let ticket = due.ticket;
+//! let answer = Answer::Command(Setpoint { joint_position: q, ..Setpoint::default() });
+//! let mut reply = [0u8; 1500];
+//! let outcome = session.reply(ticket, answer, &mut reply)?;
 //! assert_eq!(outcome.action, Action::Command { clamped: true });
+//! // One reply per message: a second one is refused.
+//! assert_eq!(session.reply(ticket, Answer::Hold, &mut reply), Err(Error::AlreadyAnswered));
 //!
 //! let cmd = Command::parse(v, &reply[..outcome.len])?;
 //! assert_eq!(cmd.reflected_sequence_counter(), 41);
@@ -57,8 +64,8 @@
 //! branch is reachable from them, whatever the input bytes. It links.
 //!
 //! # Feature flags
-//! - `std` (off by default): the `udp` transport over
-//!   `std::net::UdpSocket`. Without it the crate is `no_std`, allocation-free
+//! - `std` (off by default): the `udp` module, `ergo-udp`'s socket over
+//!   `std::net::UdpSocket` with a receive that waits. Without it the crate is `no_std`, allocation-free
 //!   and builds for `thumbv7em-none-eabihf`.
 //!
 //! # Choices where the fact sheet says UNKNOWN
@@ -100,12 +107,14 @@ pub mod sunrise;
 #[cfg(feature = "std")]
 pub mod udp;
 
-pub use client::{Client, Cycle, Datagram, Transport};
+pub use client::{Client, Cycle, Received, ReplyError};
 pub use codes::*;
 pub use crc::crc32;
+pub use ergo_udp::{Udp, UdpWait};
 pub use error::{Error, Result};
 pub use frame::{Frame, Version};
 pub use session::{
-    Action, CommandMode, Config, Counters, HoldReason, Outcome, Session, Setpoint, SilentReason,
+    Action, Answer, CommandMode, Config, Counters, Due, Event, HoldReason, Link, Outcome, Session,
+    Setpoint, SilentReason, Ticket,
 };
 pub use sunrise::{COMMAND_ID, Command, JOINTS, Joints, MONITORING_ID, Monitoring, Wrench};

@@ -1,5 +1,5 @@
-//! Nothing in a client cycle allocates: decode, session, encode, and the
-//! whole `Client::cycle` over the std UDP transport. A counting global
+//! Nothing in a client cycle allocates: decode, session (both phases),
+//! encode, and the whole `Client::cycle` over the std UDP socket. A counting global
 //! allocator, armed only around those calls on this thread, must see none.
 
 use ergo_tests::alloc_count::{Counting, counted};
@@ -7,10 +7,10 @@ use std::net::UdpSocket;
 use std::time::Duration;
 
 use ergo_fri::krc::{CmdRepr, MsrRepr};
-use ergo_fri::udp::UdpTransport;
+use ergo_fri::udp::StdSocket;
 use ergo_fri::{
-    Client, ClientCommandMode, Command, CommandMode, Config, Cycle, Monitoring, OverlayType,
-    Quality, Session, SessionState, Setpoint, Version,
+    Answer, Client, ClientCommandMode, Command, CommandMode, Config, Cycle, Event, Monitoring,
+    OverlayType, Quality, Session, SessionState, Setpoint, Version,
 };
 
 #[global_allocator]
@@ -46,12 +46,18 @@ fn codec_and_session_do_not_allocate() {
     let krc_msr = [MsrRepr::default()];
     let mut krc_buf = [0u8; 916];
     let ((), n) = counted(|| {
-        for d in &datagrams {
+        for (i, d) in datagrams.iter().enumerate() {
             m.parse_into(v, d).expect("parse");
             let mut c = Command::new(1, 2);
             c.set_joint_position(&[0.0; 7]).set_joint_torque(&[0.0; 7]);
             c.emit(v, &mut out).expect("emit");
-            session.handle(d, &mut out, &mut app).expect("handle");
+            if i % 2 == 0 {
+                let _ = session.handle(d, &mut out, &mut app).expect("handle");
+            } else if let Event::Due(due) = session.receive(d).expect("receive") {
+                let ticket = due.ticket;
+                let answer = Answer::Command(app(due.monitoring));
+                let _ = session.reply(ticket, answer, &mut out).expect("reply");
+            }
         }
         krc_msr[0].emit(&mut krc_buf).expect("emit");
         let msr = MsrRepr::parse_bytes(&krc_buf).expect("parse");
@@ -67,15 +73,13 @@ fn client_cycle_over_udp_does_not_allocate() {
     let controller = UdpSocket::bind("127.0.0.1:0").expect("controller");
     let client_socket = UdpSocket::bind("127.0.0.1:0").expect("client");
     let client_addr = client_socket.local_addr().expect("addr");
-    let transport = UdpTransport::from_socket(
-        client_socket,
-        controller.local_addr().expect("addr"),
-        Some(Duration::from_secs(5)),
-    )
-    .expect("transport");
     let session =
         Session::new(Config::lbr_iiwa_14(v, CommandMode::JointPositionTorque)).expect("config");
-    let mut client = Client::new(transport, session);
+    let mut client = Client::new(
+        StdSocket::from_std(client_socket),
+        controller.local_addr().expect("addr"),
+        session,
+    );
     let mut app = |m: &Monitoring| Setpoint {
         joint_position: m.ipo_joint_position().unwrap_or_default(),
         ..Setpoint::default()
@@ -85,7 +89,11 @@ fn client_cycle_over_udp_does_not_allocate() {
     let mut total = 0;
     for d in &datagrams {
         controller.send_to(d, client_addr).expect("send");
-        let (cycle, n) = counted(|| client.cycle(&mut app).expect("cycle"));
+        let (cycle, n) = counted(|| {
+            client
+                .cycle(Duration::from_secs(5), &mut app)
+                .expect("cycle")
+        });
         assert!(matches!(cycle, Cycle::Handled(_)), "{cycle:?}");
         total += n;
         controller.recv_from(&mut reply).expect("reply");

@@ -1,8 +1,11 @@
-//! The client session's state handling and safety rules, message by message.
+//! The client session's state handling and safety rules, message by message,
+//! through `handle` and through its two phases (`receive`, then `reply` with
+//! the ticket).
 
 use ergo_fri::{
-    Action, ClientCommandMode, CommandMode, Config, HoldReason, Monitoring, OverlayType, Quality,
-    Session, SessionState, Setpoint, SilentReason, Version, session::ConfigError,
+    Action, Answer, ClientCommandMode, CommandMode, Config, Error, Event, HoldReason, Link,
+    Monitoring, OverlayType, Quality, Session, SessionState, Setpoint, SilentReason, Version,
+    session::ConfigError,
 };
 use ergo_fri::{Command, Joints};
 
@@ -285,5 +288,164 @@ fn bad_configs_are_named() {
     assert_eq!(
         Session::new(c).map(|_| ()),
         Err(ConfigError::FallbackPeriod)
+    );
+}
+
+/// A set-point far from the interpolator: used only if the session sends it.
+fn far() -> Answer {
+    Answer::Command(Setpoint {
+        joint_position: [1.0; 7],
+        ..Setpoint::default()
+    })
+}
+
+#[test]
+fn the_link_says_what_the_session_needs() {
+    let v = Version::V2_7;
+    let mut s = Session::new(Config::lbr_iiwa_14(v, CommandMode::JointPosition)).expect("config");
+    let mut out = [0u8; 1500];
+    let cases = [
+        (
+            MonitoringReady,
+            Good,
+            1,
+            Link::NotCommanding,
+            Action::Monitor,
+        ),
+        (CommandingWait, Good, 2, Link::NotCommanding, Action::Mirror),
+        (
+            CommandingActive,
+            Good,
+            3,
+            Link::Commanding,
+            Action::Command { clamped: true },
+        ),
+        (
+            CommandingActive,
+            Fair,
+            4,
+            Link::Degraded(HoldReason::Quality),
+            Action::Hold(HoldReason::Quality),
+        ),
+        (
+            CommandingActive,
+            Good,
+            6,
+            Link::Degraded(HoldReason::MissedCycle),
+            Action::Hold(HoldReason::MissedCycle),
+        ),
+    ];
+    for (state, quality, seq, link, action) in cases {
+        let dg = datagram(v, seq, state, quality, M::JointPosition, 1);
+        let Event::Due(due) = s.receive(&dg).expect("receive") else {
+            panic!("{state:?}: a reply is due")
+        };
+        assert_eq!((due.state, due.link), (state, link), "{state:?}");
+        assert_eq!(due.monitoring.sequence_counter(), seq);
+        assert_eq!(due.wants_setpoint(), link == Link::Commanding);
+        let ticket = due.ticket;
+        let before = s.last_sent();
+        // The same far set-point every time: only the commanding link uses it.
+        let o = s.reply(ticket, far(), &mut out).expect("reply");
+        assert_eq!((o.action, o.state), (action, state), "{state:?}");
+        let q = Command::parse(v, &out[..o.len])
+            .expect("parses")
+            .joint_position();
+        match action {
+            Action::Mirror => assert_eq!(q, Some(IPO)),
+            Action::Hold(_) => assert_eq!(q, before, "{state:?}: holds the last position"),
+            _ => {}
+        }
+    }
+}
+
+#[test]
+fn an_application_hold_repeats_the_last_position_and_is_counted() {
+    let v = Version::V2_7;
+    let mut s =
+        Session::new(Config::lbr_iiwa_14(v, CommandMode::JointPositionTorque)).expect("config");
+    let mut out = [0u8; 1500];
+    let mut answer = |s: &mut Session, seq, answer| {
+        let dg = datagram(v, seq, CommandingActive, Good, M::Torque, 1);
+        let Event::Due(due) = s.receive(&dg).expect("receive") else {
+            panic!("due")
+        };
+        let ticket = due.ticket;
+        let o = s.reply(ticket, answer, &mut out).expect("reply");
+        (o.action, Command::parse(v, &out[..o.len]).expect("parses"))
+    };
+    let (a, sent) = answer(&mut s, 1, far());
+    assert_eq!(a, Action::Command { clamped: true });
+    let (a, held) = answer(&mut s, 2, Answer::Hold);
+    assert_eq!(a, Action::Hold(HoldReason::Application));
+    assert_eq!(held.joint_position(), sent.joint_position());
+    assert_eq!(held.joint_torque(), Some([0.0; 7]), "a hold adds no torque");
+    let c = s.counters();
+    assert_eq!((c.commands, c.hold_app, c.replies), (1, 1, 2));
+}
+
+#[test]
+fn a_reply_to_anything_but_the_current_message_is_refused() {
+    let v = Version::V2_7;
+    let mut s = Session::new(Config::lbr_iiwa_14(v, CommandMode::JointPosition)).expect("config");
+    let mut out = [0u8; 1500];
+    let active = |seq| datagram(v, seq, CommandingActive, Good, M::JointPosition, 1);
+    let ticket = |e: Event<'_>| match e {
+        Event::Due(due) => due.ticket,
+        other => panic!("{other:?}"),
+    };
+
+    // Answered twice.
+    let first = ticket(s.receive(&active(1)).expect("receive"));
+    assert!(s.reply(first, Answer::Hold, &mut out).is_ok());
+    assert_eq!(s.reply(first, far(), &mut out), Err(Error::AlreadyAnswered));
+
+    // Superseded by a newer message, answered or not.
+    let second = ticket(s.receive(&active(2)).expect("receive"));
+    let third = ticket(s.receive(&active(3)).expect("receive"));
+    assert_eq!(s.reply(second, far(), &mut out), Err(Error::Superseded));
+    assert_eq!(s.reply(first, far(), &mut out), Err(Error::Superseded));
+
+    // Superseded by a duplicate that got no reply, and by a corrupt datagram.
+    assert!(matches!(
+        s.receive(&active(3)),
+        Ok(Event::Silent {
+            reason: SilentReason::Duplicate,
+            ..
+        })
+    ));
+    assert_eq!(s.reply(third, far(), &mut out), Err(Error::Superseded));
+    let fourth = ticket(s.receive(&active(4)).expect("receive"));
+    let mut corrupt = active(5);
+    corrupt[10] ^= 1;
+    assert!(s.receive(&corrupt).is_err());
+    assert_eq!(s.reply(fourth, far(), &mut out), Err(Error::Superseded));
+
+    let c = s.counters();
+    assert_eq!((c.replies, c.refused), (1, 5));
+}
+
+#[test]
+fn a_short_buffer_sends_nothing_and_keeps_the_ticket() {
+    let v = Version::V2_7;
+    let mut s = Session::new(Config::lbr_iiwa_14(v, CommandMode::JointPosition)).expect("config");
+    let dg = datagram(v, 1, CommandingActive, Good, M::JointPosition, 1);
+    let Event::Due(due) = s.receive(&dg).expect("receive") else {
+        panic!("due")
+    };
+    let ticket = due.ticket;
+    let mut short = [0u8; 8];
+    assert!(matches!(
+        s.reply(ticket, far(), &mut short),
+        Err(Error::BufferTooSmall { .. })
+    ));
+    assert_eq!((s.counters().replies, s.last_sent()), (0, None));
+    let mut out = [0u8; 1500];
+    let o = s.reply(ticket, far(), &mut out).expect("reply");
+    let c = Command::parse(v, &out[..o.len]).expect("parses");
+    assert_eq!(
+        c.sequence_counter(),
+        0,
+        "the failed reply used no sequence number"
     );
 }

@@ -3,7 +3,7 @@
 use std::net::{SocketAddr, UdpSocket};
 use std::time::Duration;
 
-use ergo_fri::udp::UdpTransport;
+use ergo_fri::udp::StdSocket;
 use ergo_fri::{
     Client, CommandMode, Config, Counters, Cycle, Monitoring, Session, SessionState, Setpoint,
     Version,
@@ -34,10 +34,8 @@ pub(crate) fn run(
     let sim = LbrSim::spawn(config).expect("simulator");
     // Generous timeout: the machine may be loaded; three in a row mean the
     // simulator has finished.
-    let transport = UdpTransport::from_socket(socket, sim.addr(), Some(Duration::from_millis(300)))
-        .expect("transport");
     let session = Session::new(Config::lbr_iiwa_14(version, mode)).expect("config");
-    let mut client = Client::new(transport, session);
+    let mut client = Client::new(StdSocket::from_std(socket), sim.addr(), session);
     let mut active = 0u64;
     let mut app = |m: &Monitoring| {
         let mut q = m.ipo_joint_position().unwrap_or_default();
@@ -53,7 +51,10 @@ pub(crate) fn run(
     let mut timeouts = 0;
     let mut seen_idle = false;
     for _ in 0..(cycles * 4 + 100) {
-        match client.cycle(&mut app).expect("transport") {
+        match client
+            .cycle(Duration::from_millis(300), &mut app)
+            .expect("transport")
+        {
             Cycle::Timeout => timeouts += 1,
             Cycle::Handled(o) => {
                 timeouts = 0;

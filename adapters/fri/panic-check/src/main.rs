@@ -1,5 +1,6 @@
 //! Proves that no input makes ergo-fri panic: every decoder, every encoder,
-//! the client session and the client loop run here on bytes the optimiser cannot see
+//! the client session (both phases, and `handle`) and the client loop (both
+//! phases, and `cycle`) run here on bytes the optimiser cannot see
 //! (`black_box`), and the panic handler is `panic-never`, which does not
 //! link. `cargo build --release` in this folder succeeds only if no panic
 //! is reachable from any of them.
@@ -8,37 +9,55 @@
 #![no_main]
 
 use core::hint::black_box;
+use core::net::SocketAddr;
+use core::time::Duration;
 
 use cortex_m as _;
 use cortex_m_rt::entry;
 use ergo_fri::krc::{CmdRepr, MsrRepr};
 use ergo_fri::{
-    Client, Command, CommandMode, Config, Datagram, Monitoring, Session, Setpoint, Transport,
-    Version,
+    Answer, Client, Command, CommandMode, Config, Event, Monitoring, Received, Session, Setpoint,
+    Udp, UdpWait, Version,
 };
 use panic_never as _;
 
-/// A transport whose datagrams the optimiser cannot predict.
+/// A socket whose datagrams the optimiser cannot predict.
 struct Opaque;
 
-impl Transport for Opaque {
+impl Udp for Opaque {
     type Error = ();
 
-    fn recv(&mut self, buffer: &mut [u8]) -> Result<Option<Datagram>, ()> {
-        let from_controller = black_box(true);
-        Ok(black_box(Some(Datagram {
-            len: black_box(buffer.len()),
-            from_controller,
-        })))
+    fn try_recv(&mut self, buf: &mut [u8]) -> Result<Option<(usize, SocketAddr)>, ()> {
+        let from = black_box(SocketAddr::from(([192, 0, 2, 1], 30200)));
+        Ok(black_box(Some((black_box(buf.len()), from))).filter(|_| black_box(true)))
     }
 
-    fn try_recv(&mut self, buffer: &mut [u8]) -> Result<Option<Datagram>, ()> {
-        self.recv(buffer).map(|d| d.filter(|_| black_box(false)))
-    }
-
-    fn send(&mut self, datagram: &[u8]) -> Result<(), ()> {
-        black_box(datagram);
+    fn send_to(&mut self, buf: &[u8], to: SocketAddr) -> Result<(), ()> {
+        black_box((buf, to));
         Ok(())
+    }
+}
+
+impl UdpWait for Opaque {
+    fn recv_timeout(
+        &mut self,
+        buf: &mut [u8],
+        timeout: Duration,
+    ) -> Result<Option<(usize, SocketAddr)>, ()> {
+        black_box(timeout);
+        self.try_recv(buf)
+    }
+}
+
+/// The application's answer, unknown to the optimiser.
+fn answer(m: &Monitoring) -> Answer {
+    if black_box(true) {
+        Answer::Command(black_box(Setpoint {
+            joint_position: m.ipo_joint_position().unwrap_or_default(),
+            ..Setpoint::default()
+        }))
+    } else {
+        Answer::Hold
     }
 }
 
@@ -54,7 +73,8 @@ fn main() -> ! {
     let (Ok(mut session), Ok(other)) = (Session::new(config), Session::new(config)) else {
         loop {}
     };
-    let mut client = Client::new(Opaque, other);
+    let controller = black_box(SocketAddr::from(([192, 0, 2, 1], 30200)));
+    let mut client = Client::new(Opaque, controller, other);
     let mut app = |m: &Monitoring| {
         black_box(Setpoint {
             joint_position: m.ipo_joint_position().unwrap_or_default(),
@@ -65,6 +85,11 @@ fn main() -> ! {
         let n = black_box(0usize).min(input.len());
         let datagram = &input[..n];
         black_box(session.handle(datagram, &mut out, &mut app).ok());
+        if let Ok(Event::Due(due)) = session.receive(datagram) {
+            let (ticket, a) = (due.ticket, answer(due.monitoring));
+            black_box(session.reply(ticket, a, &mut out).ok());
+            black_box(session.reply(black_box(ticket), a, &mut out).ok());
+        }
         if let Ok(m) = Monitoring::parse(version, datagram) {
             black_box(m.emit(version, &mut out).ok());
         }
@@ -78,7 +103,11 @@ fn main() -> ! {
         if let Ok(c) = CmdRepr::parse_bytes(datagram) {
             black_box(c.emit(&mut out).ok());
         }
-        black_box(client.cycle(&mut app).ok());
+        black_box(client.cycle(Duration::from_millis(1), &mut app).ok());
+        if let Ok(Received::Event(Event::Due(due))) = client.receive() {
+            let (ticket, a) = (due.ticket, answer(due.monitoring));
+            black_box(client.reply(ticket, a).ok());
+        }
         black_box(&out);
     }
 }

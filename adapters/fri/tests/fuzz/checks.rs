@@ -4,7 +4,10 @@
 //! re-encodes to a fixed point: emit(parse(emit(parse(x)))) == emit(parse(x)).
 
 use ergo_fri::krc::{CmdRepr, MsrRepr};
-use ergo_fri::{Command, CommandMode, Config, Monitoring, Session, Setpoint, Version};
+use ergo_fri::{
+    Action, Answer, Command, CommandMode, Config, Error, Event, Monitoring, Session, Setpoint,
+    Version,
+};
 
 const VERSIONS: [Version; 3] = [Version::V1_14, Version::V2_5, Version::V2_7];
 
@@ -61,36 +64,70 @@ pub(crate) fn krc(data: &[u8]) {
 }
 
 /// The client session on a sequence of datagrams (each prefixed by its
-/// length, u16 little-endian): it must not panic, and every reply must decode and stay
-/// within the joint limits.
+/// length, u16 little-endian). The k-th is answered the way `k mod 8`
+/// says: low bits 0 `handle`, 1 a set-point, 2 an application hold, 3 no
+/// reply; bit 2 a second reply. It must not panic, every reply must decode and stay
+/// within the joint limits, a second reply to a message is refused, and a
+/// reply to an earlier message after a later receive is refused too.
 pub(crate) fn session(data: &[u8]) {
     let v = Version::V2_7;
     let config = Config::lbr_iiwa_14(v, CommandMode::JointPosition);
     let mut session = Session::new(config).expect("config");
     let mut out = [0u8; 1500];
     let mut rest = data;
-    let mut app = |m: &Monitoring| Setpoint {
+    let setpoint = |m: &Monitoring| Setpoint {
         joint_position: m
             .ipo_joint_position()
             .unwrap_or_default()
             .map(|q| q * 3.0 + 0.5),
         ..Setpoint::default()
     };
-    for _ in 0..64 {
+    let mut previous = None;
+    for choice in (0..64u8).map(|k| k % 8) {
         let Some((len, tail)) = rest.split_first_chunk::<2>() else {
             break;
         };
         let n = usize::from(u16::from_le_bytes(*len)).min(tail.len());
         let (datagram, tail) = tail.split_at(n);
         rest = tail;
-        let Ok(o) = session.handle(datagram, &mut out, &mut app) else {
+        let outcome = if choice & 3 == 0 {
+            session.handle(datagram, &mut out, &mut |m: &Monitoring| setpoint(m))
+        } else {
+            let Ok(Event::Due(due)) = session.receive(datagram) else {
+                continue;
+            };
+            let (ticket, answer) = match choice & 3 {
+                1 => (due.ticket, due.answer_with(setpoint)),
+                2 => (due.ticket, Answer::Hold),
+                _ => {
+                    previous = Some(due.ticket);
+                    continue;
+                }
+            };
+            if let Some(old) = previous.replace(ticket) {
+                assert_eq!(
+                    session.reply(old, Answer::Hold, &mut out),
+                    Err(Error::Superseded)
+                );
+            }
+            let outcome = session.reply(ticket, answer, &mut out);
+            if choice & 4 != 0 {
+                let mut again = [0u8; 1500];
+                assert_eq!(
+                    session.reply(ticket, Answer::Hold, &mut again),
+                    Err(Error::AlreadyAnswered)
+                );
+            }
+            outcome
+        };
+        let Ok(o) = outcome else {
             continue;
         };
         if o.len == 0 {
             continue;
         }
         let c = Command::parse(v, &out[..o.len]).expect("reply parses");
-        if let (Some(q), ergo_fri::Action::Command { .. }) = (c.joint_position(), o.action) {
+        if let (Some(q), Action::Command { .. }) = (c.joint_position(), o.action) {
             for i in 0..7 {
                 assert!(q[i] >= config.q_min[i] && q[i] <= config.q_max[i], "{q:?}");
             }
