@@ -3,7 +3,9 @@
 //! The simulated suit (`ergo-hal-sim`) streams a 75 kg, 1.80 m worker who
 //! lifts a 3.4 kg tool with the right hand from knee to chest height every
 //! 3 s, over UDP on 127.0.0.1 in the MVN network-stream format at 120 Hz.
-//! ergo-mvn receives it and maps it onto ergo-core's whole-body model; for
+//! ergo-mvn receives it (a socket feeding the sans-IO session, which gets
+//! each datagram stamped on the program's clock) and maps it onto
+//! ergo-core's whole-body model; for
 //! every fresh body state ergo-core computes the overloading joint torques
 //! ΔΓ of the tool (kim2021 eq. 8), with the CoM acceleration MVN streams
 //! (type 24) and both feet on the ground, and five times a second this
@@ -27,13 +29,14 @@ use ergo_core::observe::overloading::overloading_torques;
 use ergo_core::observe::sesc::Sesc;
 use ergo_hal_sim::suit::{Character, Faults, Streamer, Suit, SuitConfig, scripts};
 use ergo_mvn::mapping::Mapping;
-use ergo_mvn::receiver::{Receiver, ReceiverConfig};
+use ergo_mvn::receiver::Receiver;
+use ergo_mvn::session::SessionConfig;
 use nalgebra::Vector3;
 
 /// The tool of kim2021 §4 (kg).
 const TOOL_MASS: f64 = 3.4;
 /// States older than this are not used.
-const MAX_AGE: Duration = Duration::from_millis(50);
+const MAX_AGE: ergo_core::time::Duration = ergo_core::time::Duration::from_millis(50);
 /// Columns: label and whole-body joint index.
 const COLUMNS: [(&str, usize); 7] = [
     ("hip_r", whole_body::RIGHT_LEG),
@@ -54,10 +57,12 @@ fn main() -> Result<(), Box<dyn Error>> {
     let tool = Tool::new(TOOL_MASS, Vector3::zeros())?;
 
     let socket = UdpSocket::bind("127.0.0.1:0")?;
+    let start = Instant::now();
     let mut receiver = Receiver::with_socket(
         socket,
-        ReceiverConfig::default(),
+        SessionConfig::default(),
         Mapping::whole_body(&model)?,
+        start,
     );
     let suit = Suit::new(SuitConfig {
         rate_hz: 120.0,
@@ -86,7 +91,6 @@ fn main() -> Result<(), Box<dyn Error>> {
     }
     println!();
 
-    let start = Instant::now();
     let mut next_print = start;
     while start.elapsed().as_secs_f64() < seconds {
         receiver.poll(Duration::from_millis(20))?;
@@ -96,8 +100,8 @@ fn main() -> Result<(), Box<dyn Error>> {
         }
         next_print += Duration::from_millis(200);
         let t = now.duration_since(start).as_secs_f64();
-        let Some(state) = receiver.fresh(MAX_AGE, now) else {
-            println!("{t:>7.2}   stale: no body state younger than {MAX_AGE:?}, holding");
+        let Some(state) = receiver.session().fresh(MAX_AGE, receiver.instant(now)) else {
+            println!("{t:>7.2}   stale: no body state younger than {MAX_AGE}, holding");
             continue;
         };
         let kin = Kinematics::compute(&model, &state.posture)?;
@@ -114,7 +118,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         println!();
     }
     streamer.stop()?;
-    let s = receiver.stats();
+    let s = receiver.session().stats();
     println!(
         "\n{} datagrams, {} body states, {} malformed, {} late or duplicate, {} unmappable.",
         s.datagrams, s.updates, s.malformed, s.late_or_duplicate, s.unmappable

@@ -22,8 +22,9 @@ use ergo_hal_sim::hand::{Bus, HandParams, Object, RealTime, SimHand};
 use ergo_hal_sim::lbr::{LbrSim, Overlay, Report, SimConfig, Wire};
 use ergo_hal_sim::suit::{self, Character, Streamer, Suit, SuitConfig};
 use ergo_hal_sim::worker::{self, SharedWorker, Worker, WorkerConfig, WorkerEvent};
-use ergo_mvn::mapping::Mapping;
-use ergo_mvn::receiver::{BodyState, Receiver, ReceiverConfig, ReceiverStats};
+use ergo_mvn::body_mapping::SagittalPair;
+use ergo_mvn::receiver::Receiver;
+use ergo_mvn::session::{SessionConfig, SessionStats, StateOf};
 use ergo_softhand::{
     Command as HandCommand, Driver, GraspState, HandConfig, Master, Phase as HandPhase,
 };
@@ -37,7 +38,7 @@ pub const PERIOD_MS: u32 = 2;
 /// Suit sample rate (Hz).
 const SUIT_HZ: f64 = 120.0;
 /// Body data older than this is stale (s).
-const BODY_MAX_AGE: Duration = Duration::from_millis(100);
+const BODY_MAX_AGE: ergo_core::time::Duration = ergo_core::time::Duration::from_millis(100);
 /// The hand's heartbeat timeout and watchdog, and (half of it) the longest
 /// gap in its feedback (ms). The cell runs the hand master in its 500 Hz
 /// loop on a shared desktop machine, where the loop can stall for tens of
@@ -78,7 +79,7 @@ pub struct Links {
     /// Overlays the controller aborted (quality POOR).
     pub fri_aborted: u64,
     /// MVN receiver counters.
-    pub mvn: ReceiverStats,
+    pub mvn: SessionStats,
     /// SoftHand master counters.
     pub can: ergo_softhand::Counters,
     /// Times the hand was re-initialised after a fault.
@@ -110,53 +111,43 @@ pub struct Outcome {
     pub lbr: Report,
 }
 
-/// The MVN receiver in its own thread, publishing the latest body state.
+/// The body state of both sides, as the MVN session publishes it.
+type BothSides = StateOf<f64, SagittalPair<f64>>;
+
+/// The MVN receiver in its own thread, publishing the latest body state of
+/// both sides; the controller picks the side of the hand it serves.
 struct BodyFeed {
-    latest: Arc<Mutex<Option<BodyState<f64, J>>>>,
-    side: Arc<Mutex<Side>>,
+    latest: Arc<Mutex<Option<BothSides>>>,
     stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<ReceiverStats>>,
+    thread: Option<JoinHandle<SessionStats>>,
 }
 
 impl BodyFeed {
     fn start(
         scenario: &Scenario,
+        epoch: Instant,
     ) -> Result<(Self, std::net::SocketAddr), Box<dyn std::error::Error>> {
         let socket = UdpSocket::bind("127.0.0.1:0")?;
         let addr = socket.local_addr()?;
-        let models = [Side::Right, Side::Left].map(|s| sagittal::model(&scenario.anthropometry, s));
-        let [right, left] = models;
-        let mappings = [
-            Mapping::sagittal(&right?, Side::Right)?,
-            Mapping::sagittal(&left?, Side::Left)?,
-        ];
-        let config = ReceiverConfig {
-            bind: addr,
-            ..ReceiverConfig::default()
-        };
-        let mut receiver = Receiver::with_socket(socket, config, mappings[0]);
+        let left = sagittal::model(&scenario.anthropometry, Side::Left)?;
+        let right = sagittal::model(&scenario.anthropometry, Side::Right)?;
+        let mapping = SagittalPair::new(&left, &right)?;
+        let mut receiver = Receiver::with_socket(socket, SessionConfig::default(), mapping, epoch);
         let latest = Arc::new(Mutex::new(None));
-        let side = Arc::new(Mutex::new(Side::Right));
         let stop = Arc::new(AtomicBool::new(false));
-        let (l, s, st) = (Arc::clone(&latest), Arc::clone(&side), Arc::clone(&stop));
+        let (l, st) = (Arc::clone(&latest), Arc::clone(&stop));
         let thread = std::thread::spawn(move || {
-            let mut mapped = Side::Right;
             while !st.load(Ordering::Relaxed) {
-                let want = *s.lock().unwrap_or_else(PoisonError::into_inner);
-                if want != mapped {
-                    mapped = want;
-                    receiver.set_mapping(mappings[usize::from(want == Side::Left)]);
-                }
                 if let Ok(Some(_)) = receiver.poll(Duration::from_millis(5)) {
-                    *l.lock().unwrap_or_else(PoisonError::into_inner) = receiver.latest().copied();
+                    *l.lock().unwrap_or_else(PoisonError::into_inner) =
+                        receiver.session().latest().copied();
                 }
             }
-            receiver.stats()
+            receiver.session().stats()
         });
         Ok((
             Self {
                 latest,
-                side,
                 stop,
                 thread: Some(thread),
             },
@@ -165,17 +156,17 @@ impl BodyFeed {
     }
 
     fn body(&self, epoch: Instant, side: Side) -> Option<Body> {
-        *self.side.lock().unwrap_or_else(PoisonError::into_inner) = side;
-        let now = Instant::now();
+        let since = epoch.elapsed().as_micros();
+        let now = ergo_core::time::Instant::from_micros(u64::try_from(since).unwrap_or(u64::MAX));
         let latest = *self.latest.lock().unwrap_or_else(PoisonError::into_inner);
         latest.map(|b| Body {
-            posture: b.posture,
-            time: b.received.saturating_duration_since(epoch).as_secs_f64(),
+            posture: *b.posture_of(side),
+            time: b.received.secs_f64(),
             fresh: b.age(now) <= BODY_MAX_AGE,
         })
     }
 
-    fn stop(mut self) -> ReceiverStats {
+    fn stop(mut self) -> SessionStats {
         self.stop.store(true, Ordering::Relaxed);
         self.thread
             .take()
@@ -275,8 +266,8 @@ pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn std::error::Error>> {
     let robot = Iiwa14::new();
     let q0 = home_joints(&robot)?;
     let worker: SharedWorker = Arc::new(Mutex::new(Worker::new(worker_config(scenario))?));
-    let (feed, feed_addr) = BodyFeed::start(scenario)?;
     let epoch = Instant::now();
+    let (feed, feed_addr) = BodyFeed::start(scenario, epoch)?;
     let streamer = start_suit(scenario, &worker, feed_addr)?;
 
     let bus = Bus::new();

@@ -20,7 +20,8 @@ use ergo_hal_sim::worker::{
     whole_body_from_sagittal,
 };
 use ergo_mvn::mapping::Mapping;
-use ergo_mvn::receiver::{Receiver, ReceiverConfig};
+use ergo_mvn::receiver::Receiver;
+use ergo_mvn::session::{Session, SessionConfig};
 use nalgebra::{SVector, Vector2, Vector3};
 use proptest::prelude::*;
 use serde::Deserialize;
@@ -117,7 +118,7 @@ fn grip_of(q: &SVector<f64, 23>, side: Side) -> Vector3<f64> {
 }
 
 /// The sagittal posture of `worker` at time `t` as the MVN stream carries
-/// it: the suit's datagrams decoded by ergo-mvn's receiver and mapped onto
+/// it: the suit's datagrams decoded by ergo-mvn's session and mapped onto
 /// the sagittal model (segment poses, type 02).
 fn streamed_sagittal(worker: &SharedWorker, t: f64, side: Side) -> SVector<f64, 5> {
     let a = anthropometry();
@@ -130,10 +131,9 @@ fn streamed_sagittal(worker: &SharedWorker, t: f64, side: Side) -> SVector<f64, 
     })
     .expect("suit");
     let model = sagittal::model(&a, side).expect("model");
-    let mut rx = receiver(Mapping::sagittal(&model, side).expect("mapping"));
-    let from = SocketAddr::from(([127, 0, 0, 1], 9));
+    let mut rx = session(Mapping::sagittal(&model, side).expect("mapping"));
     for d in suit.sample(t).expect("sample") {
-        rx.handle(&d, from, Instant::now());
+        let _ = rx.handle(&d, None, ergo_core::time::Instant::ZERO);
     }
     rx.latest().expect("a body state").posture.q
 }
@@ -149,12 +149,13 @@ fn character(worker: &SharedWorker) -> Character {
     }
 }
 
-fn receiver<const N: usize>(mapping: Mapping<f64, N>) -> Receiver<f64, N> {
-    let config = ReceiverConfig {
-        bind: SocketAddr::from(([127, 0, 0, 1], 0)),
-        ..ReceiverConfig::default()
-    };
-    Receiver::bind(config, mapping).expect("receiver")
+fn receiver<const N: usize>(mapping: Mapping<f64, N>) -> Receiver<f64, Mapping<f64, N>> {
+    let local = SocketAddr::from(([127, 0, 0, 1], 0));
+    Receiver::bind(local, SessionConfig::default(), mapping, Instant::now()).expect("receiver")
+}
+
+fn session<const N: usize>(mapping: Mapping<f64, N>) -> Session<f64, Mapping<f64, N>, Vec<u8>> {
+    Session::new(SessionConfig::default(), mapping, vec![0; 4096])
 }
 
 fn degrees(q: &SVector<f64, 5>) -> [f64; 5] {
@@ -303,9 +304,9 @@ proptest! {
             meta_every: 0,
             start_of_day_ms: 0,
         }).expect("suit");
-        let mut rx = receiver(Mapping::sagittal(&sag, side).expect("mapping"));
+        let mut rx = session(Mapping::sagittal(&sag, side).expect("mapping"));
         for d in suit.sample(0.0).expect("sample") {
-            rx.handle(&d, SocketAddr::from(([127, 0, 0, 1], 9)), Instant::now());
+            let _ = rx.handle(&d, None, ergo_core::time::Instant::ZERO);
         }
         let back = rx.latest().expect("state").posture.q;
         prop_assert!((back - q).amax() < 1e-4, "{back} vs {q}");
@@ -576,7 +577,7 @@ fn the_stream_follows_the_worker() {
         }
         let _ = rx.poll(Duration::from_millis(2)).expect("poll");
         let w = worker.lock().expect("lock");
-        if let Some(state) = rx.latest()
+        if let Some(state) = rx.session().latest()
             && t > 3.0
             && (w.grip() - low).norm() < 0.01
         {

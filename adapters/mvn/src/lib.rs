@@ -14,9 +14,16 @@
 //!   joint angles (20) onto ergo-core's `sagittal` and `whole_body` models,
 //!   the CoM (24) in ergo's world frame with its CoP (kim2021 eq. 1), and
 //!   static SESC calibration poses ([`calibration`], eq. 3).
+//! - **Session** ([`session`], [`body_mapping`]): sans-IO and no_std:
+//!   datagrams in with their source and the caller's timestamp, the latest
+//!   body state out (posture, joint angles, CoM, character, sample counter,
+//!   time code, when it was received). It filters by source and character,
+//!   reassembles, drops late and duplicate samples, and publishes data that
+//!   do not depend on the hand the controller serves (both sides, or the
+//!   whole body).
 //! - **Receiver** (`receiver`, feature `std`): a `std::net::UdpSocket`
-//!   receiver on port 9763 that filters by source and character, drops late
-//!   and duplicate samples and exposes the latest body state with its age.
+//!   (through `ergo-udp`) on port 9763 that only moves bytes into the
+//!   session, without waiting (`drain`) or up to a timeout (`poll`).
 //!
 //! # Contract
 //!
@@ -25,8 +32,8 @@
 //!   that does not fit, a non-finite float or a bad string gives an [`Error`]
 //!   variant naming the fault. After it succeeds no accessor can fail.
 //! - Emitters return [`Error::BufferTooSmall`] instead of panicking.
-//! - Parsing every type, decoding every item, re-emitting the message and
-//!   reassembling are free of
+//! - Parsing every type, decoding every item, re-emitting the message,
+//!   reassembling and the session (with the whole-body mapping) are free of
 //!   reachable panics: `adapters/mvn/panic-check` links a Cortex-M4F program
 //!   whose panic handler is an undefined symbol (`cargo build --release` in
 //!   that folder fails if a panic survives fat LTO).
@@ -54,6 +61,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod body_mapping;
 mod bytes;
 pub mod calibration;
 pub mod com;
@@ -68,6 +76,7 @@ pub mod reassembly;
 pub mod receiver;
 pub mod scaling;
 pub mod segments;
+pub mod session;
 pub mod timecode;
 
 pub use com::{CenterOfMass, ComMotion};

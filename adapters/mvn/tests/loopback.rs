@@ -1,20 +1,23 @@
-//! The simulated suit streams over UDP on 127.0.0.1 to the receiver: body
-//! states arrive, match the script, and faults (loss, duplication,
-//! reordering, truncation, a stall, a counter reset, other characters,
-//! other sources, split samples) lead to the documented behaviour.
+//! The simulated suit streams over UDP on 127.0.0.1 to the receiver (or
+//! straight into the session, with the test's timestamps): body states
+//! arrive, match the script, and faults (loss, duplication, reordering,
+//! truncation, a stall, a counter reset, other characters, other sources,
+//! split samples) lead to the documented behaviour.
 //!
 //! The suit is stepped sample by sample and the receiver reads until it has
 //! seen every datagram sent (or a generous timeout passes), so nothing here
 //! depends on the machine's speed.
 
-use std::net::{SocketAddr, UdpSocket};
+use std::net::{IpAddr, UdpSocket};
 use std::time::{Duration, Instant};
 
 use ergo_core::body::anthropometry::{Anthropometry, Sex};
 use ergo_core::body::presets::whole_body;
+use ergo_core::time;
 use ergo_hal_sim::suit::{Character, FaultInjector, Faults, Suit, SuitConfig, scripts};
 use ergo_mvn::mapping::Mapping;
-use ergo_mvn::receiver::{Disposition, Receiver, ReceiverConfig};
+use ergo_mvn::receiver::Receiver;
+use ergo_mvn::session::{Disposition, Session, SessionConfig};
 
 const J: usize = whole_body::JOINTS;
 
@@ -45,16 +48,23 @@ fn suit(ids: &[u8], split_items: Option<u8>) -> Suit {
     .expect("suit")
 }
 
-fn receiver(config: ReceiverConfig) -> Receiver<f64, J> {
+fn mapping() -> Mapping<f64, J> {
     let model = whole_body::model(&anthropometry()).expect("model");
-    let mapping = Mapping::whole_body(&model).expect("mapping");
+    Mapping::whole_body(&model).expect("mapping")
+}
+
+fn receiver(config: SessionConfig) -> Receiver<f64, Mapping<f64, J>> {
     let socket = UdpSocket::bind("127.0.0.1:0").expect("bind");
-    Receiver::with_socket(socket, config, mapping)
+    Receiver::with_socket(socket, config, mapping(), Instant::now())
 }
 
 /// Sends `datagrams` and lets the receiver read until it has handled as
 /// many (or 10 s pass).
-fn deliver(tx: &UdpSocket, rx: &mut Receiver<f64, J>, datagrams: &[Vec<u8>]) -> Vec<Disposition> {
+fn deliver(
+    tx: &UdpSocket,
+    rx: &mut Receiver<f64, Mapping<f64, J>>,
+    datagrams: &[Vec<u8>],
+) -> Vec<Disposition> {
     let to = rx.local_addr().expect("addr");
     for d in datagrams {
         tx.send_to(d, to).expect("send");
@@ -77,7 +87,7 @@ fn sender() -> UdpSocket {
 #[test]
 fn states_follow_the_script_and_other_characters_are_ignored() {
     let mut suit = suit(&[0, 1], None);
-    let mut rx = receiver(ReceiverConfig::default());
+    let mut rx = receiver(SessionConfig::default());
     let tx = sender();
     for k in 0..30 {
         let t = f64::from(k) * suit.period();
@@ -88,7 +98,7 @@ fn states_follow_the_script_and_other_characters_are_ignored() {
             seen.iter().filter(|d| **d == Disposition::Updated).count(),
             1
         );
-        let s = rx.latest().expect("state");
+        let s = rx.session().latest().expect("state");
         assert_eq!(s.sample, sample);
         let truth = suit.posture(0, t).expect("script");
         assert!((s.posture.q - truth.q).amax() < 1e-5);
@@ -97,7 +107,7 @@ fn states_follow_the_script_and_other_characters_are_ignored() {
         assert!((q20 - truth.q).amax() < 1e-5);
         assert!(s.com.expect("type 24 attached").acceleration.is_some());
     }
-    let st = rx.stats();
+    let st = rx.session().stats();
     assert_eq!(st.updates, 30);
     assert!(st.other_character > 0);
     assert_eq!(
@@ -111,7 +121,7 @@ fn split_samples_are_reassembled_per_character() {
     // Two characters split their samples; the parts of character 1 arrive
     // between those of character 0 and must not disturb its reassembly.
     let mut suit = suit(&[0, 1], Some(20));
-    let mut rx = receiver(ReceiverConfig::default());
+    let mut rx = receiver(SessionConfig::default());
     let tx = sender();
     for k in 0..5 {
         let t = f64::from(k) * suit.period();
@@ -126,15 +136,15 @@ fn split_samples_are_reassembled_per_character() {
         // of them pending; character 1's parts are dropped unassembled.
         assert_eq!(pending, 3);
         let truth = suit.posture(0, t).expect("script");
-        assert!((rx.latest().expect("state").posture.q - truth.q).amax() < 1e-5);
+        assert!((rx.session().latest().expect("state").posture.q - truth.q).amax() < 1e-5);
     }
-    assert_eq!(rx.stats().updates, 5);
+    assert_eq!(rx.session().stats().updates, 5);
 }
 
 #[test]
 fn faults_never_yield_wrong_or_older_states() {
     let mut suit = suit(&[0], None);
-    let mut rx = receiver(ReceiverConfig::default());
+    let mut rx = receiver(SessionConfig::default());
     let tx = sender();
     let mut faults = FaultInjector::new(Faults {
         loss: 0.1,
@@ -149,7 +159,7 @@ fn faults_never_yield_wrong_or_older_states() {
         let t = f64::from(k) * suit.period();
         let out = faults.apply(t, suit.sample(t).expect("sample"));
         deliver(&tx, &mut rx, &out);
-        if let Some(s) = rx.latest() {
+        if let Some(s) = rx.session().latest() {
             if let Some(prev) = last {
                 assert!(
                     s.sample >= prev,
@@ -172,7 +182,7 @@ fn faults_never_yield_wrong_or_older_states() {
         f.lost > 0 && f.duplicated > 0 && f.reordered > 0 && f.truncated > 0,
         "{f:?}"
     );
-    let st = rx.stats();
+    let st = rx.session().stats();
     assert!(st.malformed > 0, "{st:?}");
     assert!(st.late_or_duplicate > 0, "{st:?}");
     assert!(st.updates > 60 && st.updates < 120, "{st:?}");
@@ -180,38 +190,34 @@ fn faults_never_yield_wrong_or_older_states() {
 
 #[test]
 fn a_stalled_stream_is_not_fresh_and_a_reset_counter_resyncs() {
-    let from: SocketAddr = "127.0.0.1:9763".parse().expect("addr");
-    let mut rx = receiver(ReceiverConfig::default());
+    let from: Option<IpAddr> = Some([127, 0, 0, 1].into());
+    let mut rx = Session::new(SessionConfig::default(), mapping(), vec![0u8; 4096]);
     let mut suit = suit(&[0], None);
-    let start = Instant::now();
+    let at = |t: f64| time::Instant::from_micros((t * 1e6).round() as u64);
     for k in 0..50 {
         let t = f64::from(k) * suit.period();
         for d in suit.sample(t).expect("sample") {
-            rx.handle(&d, from, start + Duration::from_secs_f64(t));
+            let _ = rx.handle(&d, from, at(t));
         }
     }
     let s = *rx.latest().expect("state");
-    assert_eq!(s.sample, 49);
-    let limit = Duration::from_millis(50);
-    assert!(
-        rx.fresh(limit, s.received + Duration::from_millis(20))
-            .is_some()
-    );
-    assert!(
-        rx.fresh(limit, s.received + Duration::from_millis(80))
-            .is_none()
-    );
+    assert_eq!((s.sample, s.character), (49, 0));
+    let limit = time::Duration::from_millis(50);
+    let ms = time::Duration::from_millis;
+    assert!(rx.fresh(limit, s.received + ms(20)).is_some());
+    assert!(rx.fresh(limit, s.received + ms(80)).is_none());
+    assert_eq!(s.age(s.received + ms(80)), ms(80));
     // A new MVN session restarts the counter at 0: refused while the old
     // stream is recent, accepted after `resync_after` of silence.
     let mut restarted = self::suit(&[0], None);
     let d = restarted.sample(0.0).expect("sample");
-    let soon = s.received + Duration::from_millis(100);
+    let soon = s.received + ms(100);
     assert!(
         d.iter()
             .all(|x| rx.handle(x, from, soon) != Disposition::Updated)
     );
     assert_eq!(rx.latest().expect("state").sample, 49);
-    let later = s.received + Duration::from_secs(2);
+    let later = s.received + time::Duration::from_secs(2);
     let d = restarted.sample(restarted.period()).expect("sample");
     let updated = d
         .iter()
@@ -222,23 +228,74 @@ fn a_stalled_stream_is_not_fresh_and_a_reset_counter_resyncs() {
 }
 
 #[test]
+fn an_unknown_source_is_refused_when_one_is_configured() {
+    let config = SessionConfig {
+        source: Some([192, 0, 2, 7].into()),
+        ..SessionConfig::default()
+    };
+    let mut rx = Session::new(config, mapping(), [0u8; 0]);
+    let d = suit(&[0], None).sample(0.0).expect("sample");
+    for x in &d {
+        assert_eq!(
+            rx.handle(x, None, time::Instant::ZERO),
+            Disposition::Dropped
+        );
+    }
+    assert_eq!(rx.stats().wrong_source, d.len() as u64);
+    let updated = d
+        .iter()
+        .filter(|x| rx.handle(x, config.source, time::Instant::ZERO) == Disposition::Updated)
+        .count();
+    assert_eq!(updated, 1, "unsplit samples need no reassembly buffer");
+}
+
+#[test]
+fn drain_takes_what_is_queued_without_waiting() {
+    let mut rx = receiver(SessionConfig::default());
+    let to = rx.local_addr().expect("addr");
+    assert_eq!(rx.drain().expect("drain"), 0);
+    let mut suit = suit(&[0], None);
+    let out = suit.sample(0.0).expect("sample");
+    let tx = sender();
+    for d in &out {
+        tx.send_to(d, to).expect("send");
+    }
+    // Loopback delivers in order; wait for the first, then drain the rest.
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let mut handled = 0;
+    while handled < out.len() && Instant::now() < deadline {
+        handled += usize::from(rx.poll(Duration::from_millis(200)).expect("poll").is_some());
+        handled += rx.drain().expect("drain");
+    }
+    assert_eq!(handled, out.len());
+    assert_eq!(rx.session().stats().updates, 1);
+    let state = rx.session().latest().expect("state");
+    assert!(
+        rx.session()
+            .fresh(time::Duration::from_secs(60), rx.now())
+            .is_some()
+    );
+    assert!(state.received <= rx.now());
+}
+
+#[test]
 fn other_sources_are_ignored() {
-    let mut rx = receiver(ReceiverConfig {
+    let mut rx = receiver(SessionConfig {
         source: Some("10.0.0.1".parse().expect("ip")),
-        ..ReceiverConfig::default()
+        ..SessionConfig::default()
     });
     let mut suit = suit(&[0], None);
     let out = suit.sample(0.0).expect("sample");
     let seen = deliver(&sender(), &mut rx, &out);
     assert!(seen.iter().all(|d| *d == Disposition::Dropped));
-    assert_eq!(rx.stats().wrong_source, out.len() as u64);
-    assert!(rx.latest().is_none());
+    assert_eq!(rx.session().stats().wrong_source, out.len() as u64);
+    assert!(rx.session().latest().is_none());
 }
 
 #[test]
 fn the_real_time_streamer_feeds_the_receiver() {
     use ergo_hal_sim::suit::Streamer;
-    let mut rx = receiver(ReceiverConfig::default());
+    let mut rx = receiver(SessionConfig::default());
     let streamer = Streamer::start(
         suit(&[0], None),
         Faults::default(),
@@ -249,7 +306,7 @@ fn the_real_time_streamer_feeds_the_receiver() {
     let mut samples = Vec::new();
     while samples.len() < 10 && Instant::now() < deadline {
         if rx.poll(Duration::from_millis(200)).expect("poll") == Some(Disposition::Updated) {
-            samples.push(rx.latest().expect("state").sample);
+            samples.push(rx.session().latest().expect("state").sample);
         }
     }
     streamer.stop().expect("streamer ended cleanly");

@@ -1,19 +1,21 @@
 //! No allocation per datagram: a counting global allocator, armed only
 //! around the calls on this thread, sees none while datagrams of every type
 //! are parsed and iterated, split samples reassembled, samples mapped onto
-//! both presets, and the std receiver handles a whole sample.
+//! both presets, and sessions with the whole-body and the two-sided
+//! sagittal mapping handle a whole split sample.
 
 use ergo_tests::alloc_count::{Counting, counted};
-use std::net::{SocketAddr, UdpSocket};
-use std::time::Instant;
+use std::net::IpAddr;
 
 use ergo_core::body::Side;
 use ergo_core::body::anthropometry::{Anthropometry, Sex};
 use ergo_core::body::presets::{sagittal, whole_body};
+use ergo_core::time::Instant;
 use ergo_hal_sim::suit::{Character, Suit, SuitConfig, scripts};
+use ergo_mvn::body_mapping::SagittalPair;
 use ergo_mvn::mapping::{Mapping, SegmentPoses};
 use ergo_mvn::reassembly::{Outcome, Reassembler};
-use ergo_mvn::receiver::{Disposition, Receiver, ReceiverConfig};
+use ergo_mvn::session::{Disposition, Session, SessionConfig};
 use ergo_mvn::{Body, Message};
 
 #[global_allocator]
@@ -65,13 +67,12 @@ fn datagrams_are_handled_without_allocating() {
     let map_wb = Mapping::whole_body(&wb).expect("mapping");
     let map_sag = Mapping::sagittal(&sag, Side::Right).expect("mapping");
     let mut buf = [0u8; 4096];
-    let mut receiver = Receiver::with_socket(
-        UdpSocket::bind("127.0.0.1:0").expect("bind"),
-        ReceiverConfig::default(),
-        map_wb,
-    );
-    let from: SocketAddr = "127.0.0.1:9763".parse().expect("addr");
-    let now = Instant::now();
+    let left = sagittal::model(&a, Side::Left).expect("model");
+    let pair = SagittalPair::new(&left, &sag).expect("mapping");
+    let mut whole_session = Session::new(SessionConfig::default(), map_wb, vec![0u8; 8192]);
+    let mut pair_session = Session::new(SessionConfig::default(), pair, [0u8; 8192]);
+    let from = Some(IpAddr::from([127, 0, 0, 1]));
+    let now = Instant::from_millis(300);
 
     let (sum, n) = counted(|| {
         let mut sum = 0.0f32;
@@ -94,7 +95,10 @@ fn datagrams_are_handled_without_allocating() {
             }
         }
         for d in &split {
-            if receiver.handle(d, from, now) == Disposition::Updated {
+            if whole_session.handle(d, from, now) == Disposition::Updated {
+                sum += 1.0;
+            }
+            if pair_session.handle(d, from, now) == Disposition::Updated {
                 sum += 1.0;
             }
         }
@@ -103,7 +107,12 @@ fn datagrams_are_handled_without_allocating() {
     assert!(sum.is_finite());
     assert_eq!(n, 0, "{n} allocations while handling datagrams");
     assert!(
-        receiver
+        whole_session
+            .latest()
+            .is_some_and(|s| s.joint_angles.is_some() && s.com.is_some())
+    );
+    assert!(
+        pair_session
             .latest()
             .is_some_and(|s| s.joint_angles.is_some() && s.com.is_some())
     );
