@@ -1,6 +1,6 @@
 //! The receive-answer loop around a [`Session`], over any [`Udp`] socket
 //! (`ergo-udp`): firmware implements `Udp` for its own stack; the `std`
-//! feature provides [`StdSocket`](crate::udp::StdSocket).
+//! feature provides `udp::StdSocket`.
 //!
 //! The client talks to one controller address. It works in the session's
 //! two phases:

@@ -6,7 +6,7 @@
 //! error, and a send to an address (`core::net::SocketAddr`). The sessions
 //! (`ergo-fri`'s `Client`, `ergo-mvn`'s `Receiver`) are written against it,
 //! so firmware calls them when its stack signals data, and std programs use
-//! [`StdSocket`] (feature `std`), which also implements [`UdpWait`], a
+//! `StdSocket` (feature `std`), which also implements [`UdpWait`], a
 //! receive that waits up to a timeout.
 //!
 //! # Contract
@@ -64,7 +64,7 @@
 //! # Feature flags
 //! - *(none, the default)*: `#![no_std]`, no allocator, builds for
 //!   `thumbv7em-none-eabihf`.
-//! - `std`: [`StdSocket`], the trait over `std::net::UdpSocket`.
+//! - `std`: `StdSocket`, the trait over `std::net::UdpSocket`.
 #![no_std]
 #![forbid(unsafe_code)]
 
