@@ -11,7 +11,7 @@ use std::net::{SocketAddr, UdpSocket};
 use std::time::Duration;
 
 use common::{in_order, sine};
-use ergo_fri::udp::UdpTransport;
+use ergo_fri::udp::StdSocket;
 use ergo_fri::{
     Client, ClientCommandMode, CommandMode, Config, Cycle, Monitoring, OverlayType, Quality,
     Session, SessionState as S, Version,
@@ -55,18 +55,19 @@ fn a_short_session_over_udp_ignores_foreign_datagrams() {
     let sim = LbrSim::spawn(config, client_addr).expect("simulator");
     // Generous timeout: the machine may be loaded; three in a row mean the
     // simulator has finished.
-    let transport = UdpTransport::from_socket(socket, sim.addr(), Some(Duration::from_millis(300)))
-        .expect("transport");
     let session = Session::new(Config::lbr_iiwa_14(
         Version::V2_7,
         CommandMode::JointPosition,
     ))
     .expect("config");
-    let mut client = Client::new(transport, session);
+    let mut client = Client::new(StdSocket::from_std(socket), sim.addr(), session);
     let mut app = sine(4e-3);
     let (mut timeouts, mut seen_idle) = (0, false);
     for _ in 0..2000 {
-        match client.cycle(&mut app).expect("transport") {
+        match client
+            .cycle(Duration::from_millis(300), &mut app)
+            .expect("transport")
+        {
             Cycle::Timeout => timeouts += 1,
             Cycle::Handled(o) => {
                 timeouts = 0;

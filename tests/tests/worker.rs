@@ -6,9 +6,7 @@
 //! walk, push), survives unreachable targets, refuses bad settings and
 //! streams through the simulated suit.
 
-use std::net::SocketAddr;
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
 
 use ergo_core::body::Side;
 use ergo_core::body::anthropometry::{Anthropometry, Sex};
@@ -20,7 +18,7 @@ use ergo_hal_sim::worker::{
     whole_body_from_sagittal,
 };
 use ergo_mvn::mapping::Mapping;
-use ergo_mvn::receiver::{Receiver, ReceiverConfig};
+use ergo_mvn::session::{Session, SessionConfig};
 use nalgebra::{SVector, Vector2, Vector3};
 use proptest::prelude::*;
 use serde::Deserialize;
@@ -117,7 +115,7 @@ fn grip_of(q: &SVector<f64, 23>, side: Side) -> Vector3<f64> {
 }
 
 /// The sagittal posture of `worker` at time `t` as the MVN stream carries
-/// it: the suit's datagrams decoded by ergo-mvn's receiver and mapped onto
+/// it: the suit's datagrams decoded by ergo-mvn's session and mapped onto
 /// the sagittal model (segment poses, type 02).
 fn streamed_sagittal(worker: &SharedWorker, t: f64, side: Side) -> SVector<f64, 5> {
     let a = anthropometry();
@@ -130,10 +128,9 @@ fn streamed_sagittal(worker: &SharedWorker, t: f64, side: Side) -> SVector<f64, 
     })
     .expect("suit");
     let model = sagittal::model(&a, side).expect("model");
-    let mut rx = receiver(Mapping::sagittal(&model, side).expect("mapping"));
-    let from = SocketAddr::from(([127, 0, 0, 1], 9));
+    let mut rx = session(Mapping::sagittal(&model, side).expect("mapping"));
     for d in suit.sample(t).expect("sample") {
-        rx.handle(&d, from, Instant::now());
+        let _ = rx.handle(&d, None, ergo_core::time::Instant::ZERO);
     }
     rx.latest().expect("a body state").posture.q
 }
@@ -149,12 +146,8 @@ fn character(worker: &SharedWorker) -> Character {
     }
 }
 
-fn receiver<const N: usize>(mapping: Mapping<f64, N>) -> Receiver<f64, N> {
-    let config = ReceiverConfig {
-        bind: SocketAddr::from(([127, 0, 0, 1], 0)),
-        ..ReceiverConfig::default()
-    };
-    Receiver::bind(config, mapping).expect("receiver")
+fn session<const N: usize>(mapping: Mapping<f64, N>) -> Session<f64, Mapping<f64, N>, Vec<u8>> {
+    Session::new(SessionConfig::default(), mapping, vec![0; 4096])
 }
 
 fn degrees(q: &SVector<f64, 5>) -> [f64; 5] {
@@ -303,9 +296,9 @@ proptest! {
             meta_every: 0,
             start_of_day_ms: 0,
         }).expect("suit");
-        let mut rx = receiver(Mapping::sagittal(&sag, side).expect("mapping"));
+        let mut rx = session(Mapping::sagittal(&sag, side).expect("mapping"));
         for d in suit.sample(0.0).expect("sample") {
-            rx.handle(&d, SocketAddr::from(([127, 0, 0, 1], 9)), Instant::now());
+            let _ = rx.handle(&d, None, ergo_core::time::Instant::ZERO);
         }
         let back = rx.latest().expect("state").posture.q;
         prop_assert!((back - q).amax() < 1e-4, "{back} vs {q}");
@@ -548,7 +541,7 @@ fn the_stream_follows_the_worker() {
     // 120 Hz, its datagrams decoded by ergo-mvn's receiver as they come.
     let worker: SharedWorker = Arc::new(Mutex::new(Worker::new(config()).expect("worker")));
     let model = sagittal::model(&anthropometry(), Side::Right).expect("model");
-    let mut rx = receiver(Mapping::sagittal(&model, Side::Right).expect("mapping"));
+    let mut rx = session(Mapping::sagittal(&model, Side::Right).expect("mapping"));
     let mut suit = Suit::new(SuitConfig {
         rate_hz: 120.0,
         characters: vec![character(&worker)],
@@ -557,7 +550,6 @@ fn the_stream_follows_the_worker() {
         start_of_day_ms: 0,
     })
     .expect("suit");
-    let (epoch, from) = (Instant::now(), SocketAddr::from(([127, 0, 0, 1], 9)));
     let low = Vector3::new(position().x + 0.5, position().y - 0.2, 0.6);
     worker.lock().expect("lock").set_hand_target(Some(low));
     // Until the worker has settled and the stream shows what it does.
@@ -574,7 +566,8 @@ fn the_stream_follows_the_worker() {
             }
         }
         for d in suit.sample(t).expect("sample") {
-            rx.handle(&d, from, epoch + Duration::from_secs_f64(t));
+            let now = ergo_core::time::Instant::from_micros((t * 1e6).round() as u64);
+            let _ = rx.handle(&d, None, now);
         }
         let w = worker.lock().expect("lock");
         if let Some(state) = rx.latest()
