@@ -1,4 +1,6 @@
-//! Errors of the observation layer.
+//! The error of every kernel, the input it names, and the checks that
+//! produce it (public, so that crates built on ergo-core name their inputs
+//! the same way).
 
 use core::fmt;
 
@@ -102,6 +104,8 @@ pub enum Input {
     IkTarget,
     /// A setting of an inverse-kinematics solver, by name.
     IkSetting(&'static str),
+    /// A setting of a control cycle, by name.
+    Cell(&'static str),
 }
 
 impl fmt::Display for Input {
@@ -154,6 +158,7 @@ impl fmt::Display for Input {
             Input::ToolFrame => f.write_str("tool frame"),
             Input::IkTarget => f.write_str("IK target pose"),
             Input::IkSetting(s) => write!(f, "IK setting `{s}`"),
+            Input::Cell(s) => write!(f, "cell setting `{s}`"),
         }
     }
 }
@@ -237,7 +242,7 @@ impl fmt::Display for Error {
 impl core::error::Error for Error {}
 
 /// Checks that `x` is finite.
-pub(crate) fn finite<T: crate::Real>(x: T, what: Input) -> Result<T, Error> {
+pub fn finite<T: crate::Real>(x: T, what: Input) -> Result<T, Error> {
     if x.is_finite() {
         Ok(x)
     } else {
@@ -246,7 +251,7 @@ pub(crate) fn finite<T: crate::Real>(x: T, what: Input) -> Result<T, Error> {
 }
 
 /// Checks that every entry of a vector or matrix is finite.
-pub(crate) fn finite_all<T: crate::Real, R: nalgebra::Dim, C: nalgebra::Dim, S>(
+pub fn finite_all<T: crate::Real, R: nalgebra::Dim, C: nalgebra::Dim, S>(
     m: &nalgebra::Matrix<T, R, C, S>,
     what: Input,
 ) -> Result<(), Error>
@@ -261,7 +266,7 @@ where
 }
 
 /// Checks that `x` is finite and strictly positive.
-pub(crate) fn positive<T: crate::Real>(x: T, what: Input) -> Result<T, Error> {
+pub fn positive<T: crate::Real>(x: T, what: Input) -> Result<T, Error> {
     finite(x, what)?;
     if x > T::zero() {
         Ok(x)
@@ -271,7 +276,7 @@ pub(crate) fn positive<T: crate::Real>(x: T, what: Input) -> Result<T, Error> {
 }
 
 /// Checks that `x` is finite and not negative.
-pub(crate) fn non_negative<T: crate::Real>(x: T, what: Input) -> Result<T, Error> {
+pub fn non_negative<T: crate::Real>(x: T, what: Input) -> Result<T, Error> {
     finite(x, what)?;
     if x >= T::zero() {
         Ok(x)

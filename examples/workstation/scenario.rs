@@ -159,8 +159,9 @@ pub fn poses() -> Poses<f64> {
     Poses {
         home: pose(0.5, 0.0, 0.35),
         part: pose(0.45, 0.4, 0.05),
-        // World (0.35, ∓0.2, 1.1): in front of the worker's right or left hand.
-        presentation: [pose(0.6, 0.2, 0.3), pose(0.6, -0.2, 0.3)],
+        // World (0.35, ±0.2, 1.1): in front of the worker's left or right hand
+        // (left first, by `Side::index`).
+        presentation: [pose(0.6, -0.2, 0.3), pose(0.6, 0.2, 0.3)],
     }
 }
 

@@ -14,8 +14,8 @@ fn poses() -> Poses<f64> {
         home: Isometry3::translation(0.5, 0.0, 0.4),
         part: Isometry3::translation(0.4, 0.4, 0.0),
         presentation: [
-            Isometry3::translation(0.6, 0.2, 0.3),
             Isometry3::translation(0.6, -0.2, 0.3),
+            Isometry3::translation(0.6, 0.2, 0.3),
         ],
     }
 }
@@ -85,7 +85,7 @@ impl Run {
             i.tool = Some(Side::Right);
             i.grip = GripState::Holding;
         });
-        assert_eq!(out.motion, Motion::MoveTo(poses().presentation[0]));
+        assert_eq!(out.motion, Motion::MoveTo(poses().presentation[Side::Right.index()]));
         self.step(|i| {
             i.tool = Some(Side::Right);
             i.grip = GripState::Holding;

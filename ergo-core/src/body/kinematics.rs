@@ -62,6 +62,14 @@ pub struct Posture<T, const N: usize> {
     pub q: SVector<T, N>,
 }
 
+impl<T: Real, const N: usize> PartialEq for Posture<T, N> {
+    fn eq(&self, other: &Self) -> bool {
+        self.position == other.position
+            && self.orientation == other.orientation
+            && self.q == other.q
+    }
+}
+
 impl<T: Real, const N: usize> Posture<T, N> {
     /// Base at the origin, level, all joints at zero (neutral standing).
     pub fn zero() -> Self {

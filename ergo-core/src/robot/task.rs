@@ -231,7 +231,8 @@ pub struct Poses<T: Real> {
     pub home: Isometry3<T>,
     /// Where the part is picked up and put back.
     pub part: Isometry3<T>,
-    /// Where the part is first presented near the tool, per operating hand.
+    /// Where the part is first presented near the tool, per operating hand
+    /// (by [`Side::index`]: left first).
     pub presentation: [Isometry3<T>; 2],
 }
 
@@ -264,20 +265,13 @@ pub struct Task<T: Real> {
     started: bool,
 }
 
-fn side_index(side: Side) -> usize {
-    match side {
-        Side::Right => 0,
-        Side::Left => 1,
-    }
-}
-
 impl<T: Real> Task<T> {
     /// A task in `Homing`, about to move home, with validated settings and
     /// finite poses.
     pub fn new(poses: Poses<T>, settings: TaskSettings<T>) -> Result<Self, Error> {
         positive(settings.grasp_timeout, Input::Task("grasp_timeout"))?;
-        let [right, left] = poses.presentation;
-        for p in [poses.home, poses.part, right, left] {
+        let [left, right] = poses.presentation;
+        for p in [poses.home, poses.part, left, right] {
             crate::error::finite_all(&p.translation.vector, Input::RobotPose)?;
             crate::error::finite_all(&p.rotation.coords, Input::RobotPose)?;
         }
@@ -411,7 +405,7 @@ impl<T: Real> Task<T> {
                 if i.grip == GripState::Holding {
                     self.hand = i.tool.unwrap_or(self.hand);
                     self.enter(t, P::CoManipulation, S::Moving);
-                    let pose = self.poses.presentation[side_index(self.hand)];
+                    let pose = self.poses.presentation[self.hand.index()];
                     return (Motion::MoveTo(pose), Grip::Keep);
                 }
                 if t - self.entered > self.settings.grasp_timeout {
