@@ -874,3 +874,158 @@ pub mod posture {
         }
     }
 }
+
+pub mod cell_world {
+    //! A scripted world around one [`ergo_cell::Cell`], for the cycle's
+    //! tests: no simulator, every input chosen by the test. The robot stands
+    //! at its home joints (the cycle's trajectory clock, not the arm, decides
+    //! when a motion is done), the gripper closes or opens 0.3 s after it is
+    //! told to, the worker stands with the right arm forward, and the test
+    //! sets the link, the tool hand and what is wrong with the body state.
+
+    use ergo_cell::{
+        BodyInput, CellConfig, Duration, Inputs, Instant, Link, Output, RobotInput,
+    };
+    use ergo_core::body::Side;
+    use ergo_core::body::anthropometry::{Anthropometry, Sex};
+    use ergo_core::body::kinematics::Posture;
+    use ergo_core::body::presets::sagittal;
+    use ergo_core::robot::iiwa::{Iiwa14, IkSettings};
+    use ergo_core::robot::task::{Grip, GripState};
+    use nalgebra::SVector;
+
+    /// The FRI period of the world (2 ms, kim2019's 500 Hz).
+    pub const PERIOD: Duration = Duration::from_millis(2);
+    /// How long the gripper takes to close or open.
+    const GRIP_TIME: Duration = Duration::from_millis(300);
+
+    /// What the body state of a step is.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum BodyFault {
+        /// Fresh, both sides, the followed character.
+        None,
+        /// No body state at all.
+        Missing,
+        /// Received 0.5 s ago.
+        Stale,
+        /// Of character 7.
+        OtherCharacter,
+        /// Only this side's posture mapped.
+        OnlySide(Side),
+    }
+
+    /// The world.
+    #[derive(Clone, Debug)]
+    pub struct World {
+        /// Now.
+        pub now: Instant,
+        /// The robot's joints (at rest).
+        pub q: SVector<f64, 7>,
+        /// The link the robot reports.
+        pub link: Link,
+        /// The recognised tool hand.
+        pub tool: Option<Side>,
+        /// What is wrong with the body state.
+        pub body: BodyFault,
+        /// External joint torques.
+        pub tau_ext: SVector<f64, 7>,
+        /// The gripper forced into its fault state.
+        pub hand_fault: bool,
+        grip: GripState,
+        grip_done: Option<(Instant, GripState)>,
+        postures: [Posture<f64, 5>; 2],
+    }
+
+    /// The cell's configuration for the standard subject (75 kg, 1.80 m).
+    pub fn config() -> CellConfig<f64> {
+        let a = Anthropometry::de_leva(Sex::Male, 75.0, 1.80).expect("subject");
+        CellConfig::kim2019(a)
+    }
+
+    impl World {
+        /// The world of `config`, the robot at its home joints (returned too).
+        pub fn new(config: &CellConfig<f64>) -> Self {
+            let robot = Iiwa14::new();
+            let seed = SVector::from([0.0, 0.6, 0.0, -1.4, 0.0, 0.9, 0.0]);
+            let home = robot
+                .inverse_kinematics(&config.geometry.poses.home, &seed, &IkSettings::default())
+                .expect("home IK")
+                .q;
+            let deg = |d: [f64; 5]| SVector::from(d.map(f64::to_radians));
+            let standing = |side| {
+                let model = sagittal::model(&config.subject, side).expect("model");
+                Posture::standing(&model, side, &deg([10.0, 20.0, 10.0, 45.0, 90.0]))
+                    .expect("posture")
+            };
+            Self {
+                now: Instant::from_millis(1_000),
+                q: home,
+                link: Link::Commanding,
+                tool: None,
+                body: BodyFault::None,
+                tau_ext: SVector::zeros(),
+                hand_fault: false,
+                grip: GripState::Open,
+                grip_done: None,
+                postures: [standing(Side::Left), standing(Side::Right)],
+            }
+        }
+
+        /// The inputs of this step.
+        pub fn inputs(&self) -> Inputs<f64> {
+            let fresh = |sides| BodyInput {
+                character: 0,
+                received: self.now - Duration::from_millis(4),
+                sides,
+            };
+            let [left, right] = self.postures.map(Some);
+            let body = match self.body {
+                BodyFault::None => Some(fresh([left, right])),
+                BodyFault::Missing => None,
+                BodyFault::Stale => Some(BodyInput {
+                    received: self.now - Duration::from_millis(500),
+                    ..fresh([left, right])
+                }),
+                BodyFault::OtherCharacter => Some(BodyInput {
+                    character: 7,
+                    ..fresh([left, right])
+                }),
+                BodyFault::OnlySide(Side::Left) => Some(fresh([left, None])),
+                BodyFault::OnlySide(Side::Right) => Some(fresh([None, right])),
+            };
+            Inputs {
+                now: self.now,
+                robot: RobotInput {
+                    q: self.q,
+                    tau_ext: self.tau_ext,
+                    link: self.link,
+                },
+                body,
+                grip: if self.hand_fault {
+                    GripState::Fault
+                } else {
+                    self.grip
+                },
+                tool: self.tool,
+            }
+        }
+
+        /// Applies the cell's gripper command and advances one period.
+        pub fn advance(&mut self, out: &Output<f64>) {
+            let target = match out.grip {
+                Grip::Close => Some(GripState::Holding),
+                Grip::Open => Some(GripState::Open),
+                Grip::Keep => None,
+            };
+            if let Some(t) = target.filter(|&t| t != self.grip) {
+                self.grip = GripState::Moving;
+                self.grip_done = Some((self.now + GRIP_TIME, t));
+            }
+            if let Some((_, t)) = self.grip_done.filter(|(at, _)| self.now >= *at) {
+                self.grip = t;
+                self.grip_done = None;
+            }
+            self.now = self.now + PERIOD;
+        }
+    }
+}
