@@ -66,6 +66,7 @@ mod io;
 mod meter;
 mod observe;
 mod plan;
+pub mod record;
 mod setup;
 
 pub use cell::Cell;
