@@ -1,0 +1,559 @@
+//! A generic, resumable SQP for small dense nonlinear programs over ergo's
+//! active-set [`QpSolver`]: the posture optimiser
+//! ([`optimal_posture`](crate::decide::optimal_posture)), the LBR's inverse
+//! kinematics ([`Iiwa14::inverse_kinematics`](crate::robot::iiwa::Iiwa14::inverse_kinematics))
+//! and the simulated worker's posture solve are problems for it.
+//!
+//! **Problem** ([`Nlp`]). Over `q ∈ ℝᴺ`,
+//!
+//! `min f(q)  subject to  q_L ≤ q ≤ q_U,  c_L ≤ c(q) ≤ c_U`
+//!
+//! with at most `M` rows `c` (equalities as `c_L = c_U`). The problem
+//! evaluates `f` and `c` at a point and linearises them there: `∇f`, the
+//! row Jacobian `G = ∂c/∂q` and, when asked, a positive semidefinite model
+//! `H` of `∇²f` (Gauss–Newton `Jᵀ W J` for a weighted least-squares `f`),
+//! from forward differences or analytic derivatives, as it chooses.
+//!
+//! **Method** (Nocedal & Wright 2006, ch. 18). At each iterate `x` the QP
+//!
+//! `min ½ dᵀ B d + ∇fᵀ d  subject to  max(q_L − q, −r) ≤ d ≤ min(q_U − q, r),
+//! c_L − c ≤ G d ≤ c_U − c`
+//!
+//! with `B` the damped model `H + δ max(1, max Hᵢᵢ) I` ([`Settings::damping`])
+//! or its damped BFGS update ([`Hessian`]) and `r` a trust radius so the
+//! linearisation stays valid. The step is accepted by a backtracking line
+//! search on the ℓ1 merit function `φ = f + ρ Σ viol` (§18.3), `ρ` kept
+//! above the largest QP multiplier, after up to [`CORRECTIONS`]
+//! second-order corrections of a rejected full step (against the Maratos
+//! effect near curved active constraints). If the linearised constraints
+//! have no solution, a restoration step minimises the squared violation;
+//! if that makes no progress the run ends [`Status::Infeasible`]. The best
+//! feasible iterate is kept, so a run cut short by its iteration budget
+//! returns a usable point (anytime mode).
+//!
+//! **Resumable.** A run is a plain value ([`Run`]) the caller keeps:
+//! [`Sqp::begin`] starts one from an evaluated point, [`Sqp::step`] does at
+//! most a given number of iterations of it and says whether it ended, so a
+//! control cycle can spread a run over its periods. The iterates do not
+//! depend on how the run is split.
+//!
+//! **Cost of one iteration**, worst case, with `B` = [`Settings::max_backtracks`]:
+//! the problem's [`Nlp::linearise`], one QP; then either the line search
+//! (one evaluation of the full step, up to [`CORRECTIONS`] corrections of
+//! one QP and one evaluation each, then up to `B` evaluations: `4 + B`
+//! evaluations and 3 QPs), or a restoration (one QP and up to `B + 1`
+//! evaluations). So at most `4 + B` evaluations and 4 QPs besides the
+//! linearisation (`N` evaluations for forward differences).
+
+mod curvature;
+mod settings;
+
+use nalgebra::{SMatrix, SVector};
+
+pub use settings::{CORRECTIONS, Hessian, Info, Settings, Status};
+
+use crate::Real;
+use crate::decide::qp::{self, Constraint, QpSolver};
+use crate::error::{Error, Input};
+use crate::real;
+use curvature::{Curvature, damped};
+use settings::next_radius;
+
+/// The variables and row values of one evaluation.
+pub trait Iterate<T, const N: usize, const M: usize> {
+    /// The variables `q`.
+    fn q(&self) -> &SVector<T, N>;
+    /// The row values `c(q)`; entries past [`Rows::len`] are zero.
+    fn rows(&self) -> &SVector<T, M>;
+}
+
+/// A nonlinear program for the [`Sqp`].
+pub trait Nlp<T: Real, const N: usize, const M: usize> {
+    /// One evaluation: the variables, the row values and whatever the
+    /// problem needs for `f` and its derivatives.
+    type Point: Iterate<T, N, M> + Copy;
+
+    /// Evaluates at `q` (within the bounds).
+    fn evaluate(&mut self, q: &SVector<T, N>) -> Result<Self::Point, Error>;
+
+    /// `f` at an evaluated point.
+    fn objective(&self, x: &Self::Point) -> T;
+
+    /// `(∇f, G)` at `x`; with `hessian`, also writes the model `H` of
+    /// `∇²f` into it (symmetric positive semidefinite, undamped).
+    fn linearise(
+        &mut self,
+        x: &Self::Point,
+        hessian: Option<&mut SMatrix<T, N, N>>,
+    ) -> Result<(SVector<T, N>, SMatrix<T, M, N>), Error>;
+
+    /// `q_L`.
+    fn lower(&self) -> &SVector<T, N>;
+
+    /// `q_U`.
+    fn upper(&self) -> &SVector<T, N>;
+
+    /// The rows' bounds.
+    fn rows(&self) -> &Rows<T, M>;
+
+    /// Evaluations so far (for [`Info::evaluations`]).
+    fn evaluations(&self) -> usize;
+
+    /// The problem's own acceptance test, checked before each iteration and
+    /// at the budget's end: `true` ends the run [`Status::Converged`] at `x`
+    /// (e.g. an IK within its tolerances). None by default.
+    fn solved(&self, _x: &Self::Point) -> bool {
+        false
+    }
+}
+
+/// The bounds of the constraint rows: the first `len` of `M`, the rest free.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rows<T, const M: usize> {
+    /// `c_L` (−∞ for none).
+    pub lower: SVector<T, M>,
+    /// `c_U` (+∞ for none).
+    pub upper: SVector<T, M>,
+    /// Rows in use.
+    pub len: usize,
+}
+
+impl<T: Real, const M: usize> Rows<T, M> {
+    /// No rows.
+    pub fn new() -> Self {
+        Self {
+            lower: SVector::repeat(-inf::<T>()),
+            upper: SVector::repeat(inf::<T>()),
+            len: 0,
+        }
+    }
+
+    /// Appends a row `lower ≤ c ≤ upper`; fails when all `M` are in use.
+    pub fn push(&mut self, lower: T, upper: T) -> Result<(), Error> {
+        if self.len == M {
+            return Err(Error::Capacity { capacity: M });
+        }
+        self.lower[self.len] = lower;
+        self.upper[self.len] = upper;
+        self.len += 1;
+        Ok(())
+    }
+
+    /// `Σ max(0, c_L − c, c − c_U)` and the largest term.
+    pub fn violation(&self, c: &SVector<T, M>) -> (T, T) {
+        let (mut sum, mut max) = (T::zero(), T::zero());
+        for i in 0..self.len {
+            let v = (self.lower[i] - c[i])
+                .max(c[i] - self.upper[i])
+                .max(T::zero());
+            sum += v;
+            max = max.max(v);
+        }
+        (sum, max)
+    }
+}
+
+impl<T: Real, const M: usize> Default for Rows<T, M> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// +∞ in `T`.
+fn inf<T: Real>() -> T {
+    real(f64::INFINITY)
+}
+
+/// A run in progress: the iterate and what the method carries between
+/// iterations. `X` is the problem's [`Nlp::Point`].
+#[derive(Clone, Copy, Debug)]
+pub struct Run<T, X, const N: usize, const M: usize> {
+    x: X,
+    rho: T,
+    radius: T,
+    memory: Option<Curvature<T, N, M>>,
+    best: Option<(T, X)>,
+    iterations: usize,
+    cap: usize,
+    qp_iterations: usize,
+}
+
+impl<T, X, const N: usize, const M: usize> Run<T, X, N, M> {
+    /// Iterations done.
+    pub fn iterations(&self) -> usize {
+        self.iterations
+    }
+}
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug)]
+pub struct Outcome<T, X> {
+    /// The status.
+    pub status: Status,
+    /// The result: the final iterate, or the best feasible one when the
+    /// budget ran out or the run stalled.
+    pub x: X,
+    /// Statistics.
+    pub info: Info<T>,
+}
+
+/// The solver: its settings and the QP workspace, whose working set carries
+/// over from one QP to the next (warm starts) until [`Sqp::reset`].
+#[derive(Clone, Debug)]
+pub struct Sqp<T, const N: usize, const M: usize> {
+    settings: Settings<T>,
+    qp: QpSolver<T, N, M>,
+}
+
+impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
+    /// A solver with validated `settings`.
+    pub fn new(settings: Settings<T>) -> Result<Self, Error> {
+        settings.validate()?;
+        let qp = QpSolver::new(
+            &SMatrix::identity(),
+            &SVector::zeros(),
+            &SVector::repeat(-T::one()),
+            &SVector::repeat(T::one()),
+            &SMatrix::zeros(),
+            &SVector::repeat(-inf::<T>()),
+            &SVector::repeat(inf::<T>()),
+            settings.qp,
+        )
+        .map_err(|_| Error::OutOfRange(Input::Optimiser("qp")))?;
+        Ok(Self { settings, qp })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &Settings<T> {
+        &self.settings
+    }
+
+    /// Drops the QP's working set: the next QP starts cold.
+    pub fn reset(&mut self) {
+        self.qp.reset();
+    }
+
+    /// A run from the evaluated point `x0` of at most `cap` iterations.
+    pub fn begin<X>(&self, x0: X, cap: usize) -> Run<T, X, N, M> {
+        Run {
+            x: x0,
+            rho: T::one(),
+            radius: self.settings.trust_radius,
+            memory: None,
+            best: None,
+            iterations: 0,
+            cap,
+            qp_iterations: 0,
+        }
+    }
+
+    /// A whole run from `x0`: [`Sqp::begin`], then [`Sqp::step`] to its end.
+    pub fn solve<P: Nlp<T, N, M>>(
+        &mut self,
+        problem: &mut P,
+        x0: P::Point,
+        cap: usize,
+    ) -> Result<Outcome<T, P::Point>, Error> {
+        let mut run = self.begin(x0, cap);
+        loop {
+            if let Some(outcome) = self.step(problem, &mut run, usize::MAX)? {
+                return Ok(outcome);
+            }
+        }
+    }
+
+    /// At most `budget` iterations of `run` on `problem` (the problem it
+    /// began on); `Some` when the run ended. An `Err` comes only from the
+    /// problem's evaluations.
+    pub fn step<P: Nlp<T, N, M>>(
+        &mut self,
+        problem: &mut P,
+        run: &mut Run<T, P::Point, N, M>,
+        budget: usize,
+    ) -> Result<Option<Outcome<T, P::Point>>, Error> {
+        let mut spent = 0;
+        loop {
+            if problem.solved(&run.x) {
+                return Ok(Some(self.finish(problem, run, Status::Converged)));
+            }
+            if run.iterations >= run.cap {
+                return Ok(Some(self.finish(problem, run, Status::BudgetExhausted)));
+            }
+            if spent == budget {
+                return Ok(None);
+            }
+            spent += 1;
+            run.iterations += 1;
+            if let Some(status) = self.iteration(problem, run)? {
+                return Ok(Some(self.finish(problem, run, status)));
+            }
+        }
+    }
+
+    /// One iteration from `run.x`; `Some` when the run ends.
+    fn iteration<P: Nlp<T, N, M>>(
+        &mut self,
+        p: &mut P,
+        run: &mut Run<T, P::Point, N, M>,
+    ) -> Result<Option<Status>, Error> {
+        let s = self.settings;
+        let x = run.x;
+        let (viol, max_viol) = p.rows().violation(x.rows());
+        let f = p.objective(&x);
+        let feasible = max_viol <= s.feasibility_tolerance;
+        if feasible && run.best.is_none_or(|(b, _)| f < b) {
+            run.best = Some((f, x));
+        }
+        let mut model = SMatrix::<T, N, N>::zeros();
+        let fresh = run.memory.is_none() || s.hessian == Hessian::Model;
+        let (grad, jr) = p.linearise(&x, fresh.then_some(&mut model))?;
+        let q = x.q();
+        let radius = run.radius;
+        let step_lower = SVector::from_fn(|i, _| (p.lower()[i] - q[i]).max(-radius));
+        let step_upper = SVector::from_fn(|i, _| (p.upper()[i] - q[i]).min(radius));
+        let row_lower = p.rows().lower - x.rows();
+        let row_upper = p.rows().upper - x.rows();
+        let h = match &mut run.memory {
+            Some(m) if !fresh => {
+                m.update(&grad, &jr);
+                damped(&m.b, s.damping)
+            }
+            _ => damped(&model, s.damping),
+        };
+        let solved = self.subproblem(
+            &h,
+            &grad,
+            &step_lower,
+            &step_upper,
+            &jr,
+            &row_lower,
+            &row_upper,
+        );
+        run.qp_iterations += self.qp.info().iterations;
+        // At an infeasible iterate the subproblem may be infeasible, and
+        // in f32 the dual active-set QP does not always detect it: it
+        // cycles to its cap, or its proximal iterations stall far outside
+        // the trust box (which it reports as `NumericalError`). There a
+        // step is used only if the QP met its constraints to the
+        // feasibility tolerance; otherwise the iterate is restored first.
+        let met = feasible || self.qp.info().primal_residual <= s.feasibility_tolerance;
+        let d = match solved {
+            qp::Status::Solved if met => *self.qp.solution(),
+            _ if solved == qp::Status::Infeasible || !feasible => {
+                return match self.restore(p, &x, &jr, &step_lower, &step_upper)? {
+                    Some(y) => {
+                        run.x = y;
+                        Ok(None)
+                    }
+                    None => Ok(Some(Status::Infeasible)),
+                };
+            }
+            _ => return Ok(Some(Status::NumericalError)),
+        };
+        let decrease = -grad.dot(&d);
+        let flat = decrease.abs() <= s.optimality_tolerance * (T::one() + f.abs());
+        if feasible && (d.amax() <= s.step_tolerance || flat) {
+            return Ok(Some(Status::Converged));
+        }
+        let mut lambda = SVector::<T, M>::zeros();
+        for (c, l) in self.qp.multipliers() {
+            if let Constraint::Row(r) = c {
+                lambda[r] = l;
+                run.rho = run.rho.max((l.abs() * real(1.1)).min(s.max_penalty));
+            }
+        }
+        let merit = f + run.rho * viol;
+        let slope = grad.dot(&d) - run.rho * viol;
+        match self.line_search(p, &x, &d, &jr, merit, slope, run.rho)? {
+            Some((y, alpha)) => {
+                if s.hessian == Hessian::Bfgs {
+                    let m = run.memory.get_or_insert(Curvature::new(h));
+                    m.remember(*y.q() - q, grad, jr, lambda);
+                }
+                run.radius = next_radius(radius, d.amax(), alpha, &s);
+                run.x = y;
+                Ok(None)
+            }
+            None => Ok(Some(Status::Stalled)),
+        }
+    }
+
+    /// The outcome of a run that ended with `status`.
+    fn finish<P: Nlp<T, N, M>>(
+        &self,
+        p: &P,
+        run: &Run<T, P::Point, N, M>,
+        mut status: Status,
+    ) -> Outcome<T, P::Point> {
+        let tol = self.settings.feasibility_tolerance;
+        let mut x = run.x;
+        let mut best = run.best;
+        let (_, max_viol) = p.rows().violation(x.rows());
+        let feasible_now = max_viol <= tol;
+        if status == Status::BudgetExhausted || status == Status::Stalled {
+            if feasible_now && best.is_none_or(|(b, _)| p.objective(&x) < b) {
+                best = Some((p.objective(&x), x));
+            }
+            if let Some((_, b)) = best {
+                x = b;
+            }
+        }
+        let (_, violation) = p.rows().violation(x.rows());
+        let info = Info {
+            iterations: run.iterations,
+            evaluations: p.evaluations(),
+            qp_iterations: run.qp_iterations,
+            feasible: violation <= tol,
+            violation,
+        };
+        if status == Status::Converged && !info.feasible {
+            status = Status::Stalled;
+        }
+        Outcome { status, x, info }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn subproblem(
+        &mut self,
+        h: &SMatrix<T, N, N>,
+        f: &SVector<T, N>,
+        lower: &SVector<T, N>,
+        upper: &SVector<T, N>,
+        a: &SMatrix<T, M, N>,
+        row_lower: &SVector<T, M>,
+        row_upper: &SVector<T, M>,
+    ) -> qp::Status {
+        let set = self
+            .qp
+            .update_matrices(h, a)
+            .and_then(|_| self.qp.update_linear(f, lower, upper, row_lower, row_upper));
+        match set {
+            Ok(()) => self.qp.solve(),
+            Err(_) => qp::Status::NumericalError,
+        }
+    }
+
+    /// Armijo backtracking on the ℓ1 merit function, after up to
+    /// [`CORRECTIONS`] second-order corrections of a rejected full step
+    /// (Nocedal & Wright §18.3), each from the last corrected step.
+    #[allow(clippy::too_many_arguments)]
+    fn line_search<P: Nlp<T, N, M>>(
+        &mut self,
+        p: &mut P,
+        x: &P::Point,
+        d: &SVector<T, N>,
+        jr: &SMatrix<T, M, N>,
+        merit: T,
+        slope: T,
+        rho: T,
+    ) -> Result<Option<(P::Point, T)>, Error> {
+        let c1: T = real(1e-4);
+        let accepts = |p: &P, y: &P::Point, alpha: T| {
+            let (viol, _) = p.rows().violation(y.rows());
+            p.objective(y) + rho * viol <= merit + c1 * alpha * slope.min(T::zero())
+        };
+        let full = trial(p, x.q(), d)?;
+        if accepts(p, &full, T::one()) {
+            return Ok(Some((full, T::one())));
+        }
+        let (mut y, mut step) = (full, *d);
+        for _ in 0..CORRECTIONS {
+            let Some(d2) = self.correction(p, &y, &step, jr) else {
+                break;
+            };
+            y = trial(p, x.q(), &d2)?;
+            step = d2;
+            if accepts(p, &y, T::one()) {
+                return Ok(Some((y, T::one())));
+            }
+        }
+        let mut alpha = T::one();
+        for _ in 0..self.settings.max_backtracks {
+            alpha *= real(0.5);
+            let y = trial(p, x.q(), &(d * alpha))?;
+            if accepts(p, &y, alpha) {
+                return Ok(Some((y, alpha)));
+            }
+        }
+        Ok(None)
+    }
+
+    /// The second-order correction step: the last QP with row bounds
+    /// `c_L − c(x + d) + G d` (and `c_U` likewise).
+    fn correction<P: Nlp<T, N, M>>(
+        &mut self,
+        p: &P,
+        y: &P::Point,
+        d: &SVector<T, N>,
+        jr: &SMatrix<T, M, N>,
+    ) -> Option<SVector<T, N>> {
+        let shift = jr * d - y.rows();
+        let (_, f, lower, upper, ..) = self.qp.problem();
+        let (f, lower, upper) = (*f, *lower, *upper);
+        let row_lower = p.rows().lower + shift;
+        let row_upper = p.rows().upper + shift;
+        self.qp
+            .update_linear(&f, &lower, &upper, &row_lower, &row_upper)
+            .ok()?;
+        (self.qp.solve() == qp::Status::Solved).then(|| *self.qp.solution())
+    }
+
+    /// A Gauss–Newton step on the squared violation, bounds only. `None` if
+    /// it does not reduce the violation by at least 1 %.
+    fn restore<P: Nlp<T, N, M>>(
+        &mut self,
+        p: &mut P,
+        x: &P::Point,
+        jr: &SMatrix<T, M, N>,
+        lower: &SVector<T, N>,
+        upper: &SVector<T, N>,
+    ) -> Result<Option<P::Point>, Error> {
+        let rows = p.rows();
+        let c = x.rows();
+        let mut g = SMatrix::<T, M, N>::zeros();
+        let mut r = SVector::<T, M>::zeros();
+        for i in 0..rows.len {
+            let below = rows.lower[i] - c[i];
+            let above = c[i] - rows.upper[i];
+            if below > T::zero() || above > T::zero() {
+                g.set_row(i, &jr.row(i));
+                r[i] = if below > T::zero() { -below } else { above };
+            }
+        }
+        let (before, _) = rows.violation(c);
+        let mut h = g.transpose() * g;
+        let damp = self.settings.damping * h.diagonal().max().max(T::one());
+        h += SMatrix::<T, N, N>::identity() * damp;
+        let f = g.transpose() * r;
+        let free = SVector::repeat(inf::<T>());
+        self.qp.reset();
+        let status = self.subproblem(&h, &f, lower, upper, &SMatrix::zeros(), &(-free), &free);
+        self.qp.reset();
+        if status != qp::Status::Solved {
+            return Ok(None);
+        }
+        let d = *self.qp.solution();
+        let mut alpha = T::one();
+        for _ in 0..=self.settings.max_backtracks {
+            let y = trial(p, x.q(), &(d * alpha))?;
+            let (after, _) = p.rows().violation(y.rows());
+            if after < before * real(0.99) {
+                return Ok(Some(y));
+            }
+            alpha *= real(0.5);
+        }
+        Ok(None)
+    }
+}
+
+/// The problem evaluated at `q + d`, clamped into the bounds (the QP meets
+/// them only to its tolerance).
+fn trial<T: Real, const N: usize, const M: usize, P: Nlp<T, N, M>>(
+    p: &mut P,
+    q: &SVector<T, N>,
+    d: &SVector<T, N>,
+) -> Result<P::Point, Error> {
+    let (lower, upper) = (p.lower(), p.upper());
+    let next = SVector::from_fn(|i, _| (q[i] + d[i]).clamp(lower[i], upper[i]));
+    p.evaluate(&next)
+}
