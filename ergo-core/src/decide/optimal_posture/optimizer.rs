@@ -293,8 +293,8 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
     }
 
     /// Begins optimising `problem` from `start` (validates, evaluates the
-    /// start, sets the weights and the feet): one evaluation and one forward
-    /// pass, no QP. Replaces any optimisation in progress. The budget is
+    /// start, sets the weights and the feet): one evaluation and the forward
+    /// passes of the feet and of the kinematic workspaces, no QP. Replaces any optimisation in progress. The budget is
     /// that of [`Optimizer::solve`]; the optimisation then proceeds by
     /// [`Optimizer::resume`].
     pub fn begin(
