@@ -217,7 +217,7 @@ impl<T: Real> Cell<T> {
     fn observe(&mut self, body: &Body<'_, T>, tool: Option<Side>) -> Option<Observation<T>> {
         let (side, posture) = (tool?, body.tool_side?);
         let s = &self.sides[side.index()];
-        let o = observe(&s.model, &s.sesc, side, &self.tool, posture).ok()?;
+        let o = observe(s.model(), s.sesc(), side, &self.tool, posture).ok()?;
         self.place = Some(o.place);
         Some(o)
     }

@@ -14,7 +14,7 @@
 
 use ergo_core::body::Side;
 use ergo_core::body::kinematics::Posture;
-use ergo_core::decide::optimal_posture::{Optimizer, Progress, Solution, Start};
+use ergo_core::decide::optimal_posture::{Info, Optimizer, Progress, Solution, Start};
 use ergo_core::robot::handover::robot_target;
 use ergo_core::robot::task::Target;
 use ergo_core::time::{Duration, Instant};
@@ -147,14 +147,21 @@ impl<T: Real> Planner<T> {
             return Work::NONE;
         };
         let setup = &sides[run.hand.index()];
-        let before = self.optimizer.info();
+        let before = self.optimizer.progress();
         run.steps += 1;
         let progress = self.optimizer.resume(&setup.problem(), budget);
-        let after = self.optimizer.info();
+        let after = match &progress {
+            Ok(Progress::Done(s)) => Some(s.info),
+            _ => self.optimizer.progress(),
+        };
+        let count = |f: fn(&Info<T>) -> usize| {
+            let [b, a] = [before, after].map(|i| i.as_ref().map_or(0, f));
+            a.saturating_sub(b)
+        };
         let mut work = Work {
             finished: None,
-            iterations: after.iterations.saturating_sub(before.iterations),
-            evaluations: after.evaluations.saturating_sub(before.evaluations),
+            iterations: count(|i| i.iterations),
+            evaluations: count(|i| i.evaluations),
         };
         match progress {
             Ok(Progress::Running) => self.run = Some(run),

@@ -34,9 +34,6 @@ use crate::io::{BODY_JOINTS, BodyInput, Inputs, Link, ROBOT_JOINTS, RobotInput};
 /// Bytes per record.
 pub const RECORD_LEN: usize = 176;
 
-/// Floats per recorded posture.
-const POSTURE_FLOATS: usize = 3 + 4 + BODY_JOINTS;
-
 /// A record that does not decode, by the byte that is wrong.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RecordError {

@@ -411,6 +411,19 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         self.run = None;
     }
 
+    /// The statistics of the optimisation in progress so far (SQP and QP
+    /// iterations of every start, the current one included, and model
+    /// evaluations, the beginning's included); `None` when none is in
+    /// progress. A caller that spreads the optimisation over control cycles
+    /// reads the work of each cycle from the differences.
+    pub fn progress(&self) -> Option<Info<T>> {
+        let run = self.run.as_ref()?;
+        let mut info = run.info;
+        info.iterations += run.current.as_ref().map_or(0, |c| c.iterations());
+        info.evaluations = run.frame.evaluations;
+        Some(info)
+    }
+
     /// At most `budget` iterations of `run`, start after start; the
     /// solution when the last start ended or the run's budget is spent.
     fn advance(
