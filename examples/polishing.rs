@@ -11,18 +11,13 @@
 //! Run with `cargo run -p ergo-examples --bin polishing`.
 
 use ergo_core::Error;
-use ergo_core::assess::muscle::ArmMuscles;
-use ergo_core::assess::workspace::{ArmRange, DEFAULT_GRID, scan};
 use ergo_core::body::Side;
 use ergo_core::body::anthropometry::{Anthropometry, Sex};
 use ergo_core::body::environment::Environment;
 use ergo_core::body::kinematics::{Kinematics, Posture};
 use ergo_core::body::model::BodyModel;
-use ergo_core::body::presets::arm;
 use ergo_core::body::presets::{sagittal, whole_body};
-use ergo_core::decide::optimal_posture::{
-    ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start, TorqueLimits,
-};
+use ergo_core::decide::optimal_posture::{Optimizer, SagittalWorkstation, Settings, Start};
 use ergo_core::observe::cop::Stance;
 use ergo_core::observe::load::{HandLoads, Tool};
 use ergo_core::observe::overloading::{Overloading, overloading_torques};
@@ -159,50 +154,11 @@ const RISKY: [(&str, [f64; 5]); 6] = [
 /// kim2021 §3.1: minimise the weighted ΔΓ under joint limits, CoP margin,
 /// shared-workspace box and M̃ ≥ 80 %, on the five-joint model.
 fn optimise(a: &Anthropometry<f64>) -> Result<(), Error> {
-    let model = sagittal::model(a, Side::Right)?;
-    let sesc = Sesc::from_model(&model);
-    let arm_model = arm::model(a, Side::Right)?;
-    let muscles = ArmMuscles::mobl()?;
-    // M_max over the sagittal arm's workspace (no abduction or rotation).
-    let range = ArmRange::sagittal();
-    let mut arm_kin = Kinematics::new(&arm_model);
-    let base = Posture::zero();
-    let max = scan(
-        &mut arm_kin,
-        &base,
-        Side::Right,
-        [0, 1, 2, 3],
-        &muscles,
-        &range,
-        &DEFAULT_GRID,
-        &mut [],
-    )?
-    .max;
-    let deg = |d: [f64; 5]| SVector::from(d.map(f64::to_radians));
+    let w = SagittalWorkstation::new(a, Side::Right)?;
+    let model = &w.model;
     let tool = Tool::new(TOOL_MASS, Vector3::zeros())?;
-    let mut p = Problem::new(
-        &model,
-        &sesc,
-        Side::Right,
-        tool,
-        Stance::Single(Side::Right),
-        TorqueLimits::sagittal(),
-    );
-    p.lower = deg([-20.0, 0.0, -30.0, 0.0, 10.0]);
-    p.upper = deg([90.0, 120.0, 30.0, 90.0, 120.0]);
-    p.part_box = Some(PartBox {
-        lower: Vector3::new(0.25, -1.0, 0.8),
-        upper: Vector3::new(0.7, 1.0, 1.5),
-    });
-    p.capacity = Some(ArmCapacity {
-        model: &arm_model,
-        muscles: &muscles,
-        joints: ArmCapacity::<f64>::SAGITTAL,
-        max,
-        term: CapacityTerm::AtLeast(0.8),
-    });
-    let seeds = [0.25, 0.5, 0.75].map(|t| p.lower + (p.upper - p.lower) * t);
-    p.seeds = &seeds;
+    let p = w.problem(tool, SagittalWorkstation::part_box());
+    let deg = |d: [f64; 5]| SVector::from(d.map(f64::to_radians));
     let mut opt = Optimizer::<f64, 5, 8>::new(Settings::default())?;
     println!(
         "Posture optimisation (kim2021 §3.1): 3.4 kg tool, M̃ ≥ 80 %, CoP 2 cm inside the foot,\n\
@@ -213,11 +169,11 @@ fn optimise(a: &Anthropometry<f64>) -> Result<(), Error> {
         print!("{:>12}", &name[..1]);
     }
     println!("{:>12}", "optimum");
-    let start = Posture::standing(&model, Side::Right, &deg(RISKY[0].1))?;
+    let start = Posture::standing(model, Side::Right, &deg(RISKY[0].1))?;
     let best = opt.solve(&p, &start, Start::Cold)?;
     let mut columns = Vec::new();
     for (_, q) in RISKY {
-        let s = Posture::standing(&model, Side::Right, &deg(q))?;
+        let s = Posture::standing(model, Side::Right, &deg(q))?;
         columns.push(opt.solve(&p, &s, Start::Cold)?.before);
     }
     columns.push(best.after);

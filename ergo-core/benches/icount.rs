@@ -143,9 +143,9 @@ const POSTURE: [&str; 6] = [
 fn run_posture<T: Real>(kernel: &str) {
     use ergo_core::body::presets::{sagittal, whole_body};
     use workloads::posture::*;
-    let s = Setup::<T, { sagittal::JOINTS }>::sagittal();
+    let s = Sagittal::<T>::new();
     let mut opt = optimizer::<T, { sagittal::JOINTS }, SAGITTAL_ROWS>();
-    let w = Setup::<T, { whole_body::JOINTS }>::whole_body();
+    let w = WholeBody::<T>::new();
     let mut wopt = optimizer::<T, { whole_body::JOINTS }, WHOLE_BODY_ROWS>();
     let (plain, seeded, whole) = (s.problem(false), s.problem(true), w.problem(false));
     match kernel {

@@ -654,8 +654,9 @@ pub mod alloc_count {
 
 pub mod posture {
     //! The posture optimisation problems of the tests and benches: the
-    //! sagittal problem of `tests/data/posture/sagittal.json` (3.4 kg tool,
-    //! M̃ ≥ 80 %, part box, 2 cm CoP margin) and the whole body standing on
+    //! sagittal workstation problem of ergo-core's [`SagittalWorkstation`]
+    //! (3.4 kg tool, M̃ ≥ 80 %, part box, 2 cm CoP margin; the problem of
+    //! `tests/data/posture/sagittal.json`) and the whole body standing on
     //! both feet with the right arm raised.
 
     use ergo_core::Real;
@@ -667,7 +668,7 @@ pub mod posture {
     use ergo_core::body::model::BodyModel;
     use ergo_core::body::presets::{arm, sagittal, whole_body};
     use ergo_core::decide::optimal_posture::{
-        ArmCapacity, CapacityTerm, PartBox, Problem, TorqueLimits,
+        ArmCapacity, CapacityTerm, Problem, SagittalWorkstation, TorqueLimits,
     };
     use ergo_core::observe::cop::Stance;
     use ergo_core::observe::load::Tool;
@@ -681,41 +682,66 @@ pub mod posture {
     /// the capacity (no box).
     pub const WHOLE_BODY_ROWS: usize = 20;
 
-    /// Everything a posture problem borrows.
-    #[derive(Debug)]
-    pub struct Setup<T: Real, const N: usize> {
-        /// The body.
-        pub model: BodyModel<T, N>,
-        /// Its SESC parameters.
-        pub sesc: Sesc<T, N>,
-        /// The right arm.
-        pub arm: BodyModel<T, 4>,
-        /// Its muscles.
-        pub muscles: ArmMuscles<T>,
-        /// `M_max` of the arm's workspace scan.
-        pub max: T,
-        /// Joint lower bounds.
-        pub lower: SVector<T, N>,
-        /// Joint upper bounds.
-        pub upper: SVector<T, N>,
-        /// The part box, if any.
-        pub part_box: Option<PartBox<T>>,
-        /// The arm joints in the body.
-        pub joints: [Option<usize>; 4],
-        /// The stance.
-        pub stance: Stance,
-        /// Γ_max.
-        pub limits: TorqueLimits<T, N>,
-        /// Seeds along the joint box's diagonal.
-        pub seeds: Vec<SVector<T, N>>,
-        /// The start posture (standing on the right foot's neutral placement).
-        pub start: Posture<T, N>,
-        /// A start a little further on, for warm re-optimisation.
-        pub moved: Posture<T, N>,
-    }
-
     fn anthropometry<T: Real>() -> Anthropometry<T> {
         Anthropometry::de_leva(Sex::Male, real(75.0), real(1.80)).expect("anthropometry")
+    }
+
+    fn degrees<T: Real, const N: usize>(d: [f64; N]) -> SVector<T, N> {
+        SVector::from(d.map(|x| real::<T>(x.to_radians())))
+    }
+
+    /// The sagittal workstation problem of the reference data, right hand,
+    /// from a stooped start with the forearm horizontal.
+    #[derive(Debug)]
+    pub struct Sagittal<T: Real> {
+        /// What the problem borrows.
+        pub workstation: SagittalWorkstation<T>,
+        /// The start posture (standing on the right foot's neutral placement).
+        pub start: Posture<T, { sagittal::JOINTS }>,
+        /// A start a little further on, for warm re-optimisation.
+        pub moved: Posture<T, { sagittal::JOINTS }>,
+    }
+
+    impl<T: Real> Sagittal<T> {
+        /// The reference subject's workstation, hip 10°, knee 20°, ankle 10°,
+        /// shoulder 45°, elbow 90°.
+        pub fn new() -> Self {
+            let workstation =
+                SagittalWorkstation::new(&anthropometry::<T>(), Side::Right).expect("workstation");
+            let q = degrees([10.0, 20.0, 10.0, 45.0, 90.0]);
+            let model = &workstation.model;
+            let start = Posture::standing(model, Side::Right, &q).expect("start");
+            let moved = Posture::standing(
+                model,
+                Side::Right,
+                &(q + degrees([0.5, 0.5, 0.0, 0.5, -0.5])),
+            )
+            .expect("moved");
+            Self {
+                workstation,
+                start,
+                moved,
+            }
+        }
+
+        /// The problem with the 3.4 kg tool and the examples' part box;
+        /// `seeded` keeps the workstation's three seeds.
+        pub fn problem(&self, seeded: bool) -> Problem<'_, T, { sagittal::JOINTS }> {
+            let tool = SagittalWorkstation::polishing_tool().expect("tool");
+            let mut p = self
+                .workstation
+                .problem(tool, SagittalWorkstation::part_box());
+            if !seeded {
+                p.seeds = &[];
+            }
+            p
+        }
+    }
+
+    impl<T: Real> Default for Sagittal<T> {
+        fn default() -> Self {
+            Self::new()
+        }
     }
 
     /// `M_max` of ergo's workspace scan of `arm` over the sampled range, or
@@ -745,65 +771,44 @@ pub mod posture {
         .max
     }
 
-    fn degrees<T: Real, const N: usize>(d: [f64; N]) -> SVector<T, N> {
-        SVector::from(d.map(|x| real::<T>(x.to_radians())))
+    const J: usize = whole_body::JOINTS;
+
+    /// Everything the whole-body problem borrows: both feet planted, the
+    /// right arm raised forward, the trunk bent a little.
+    #[derive(Debug)]
+    pub struct WholeBody<T: Real> {
+        /// The body.
+        pub model: BodyModel<T, J>,
+        /// Its SESC parameters.
+        pub sesc: Sesc<T, J>,
+        /// The right arm.
+        pub arm: BodyModel<T, 4>,
+        /// Its muscles.
+        pub muscles: ArmMuscles<T>,
+        /// `M_max` of the arm's workspace scan.
+        pub max: T,
+        /// Joint lower bounds.
+        pub lower: SVector<T, J>,
+        /// Joint upper bounds.
+        pub upper: SVector<T, J>,
+        /// Seeds (none unless a test sets them).
+        pub seeds: Vec<SVector<T, J>>,
+        /// The start posture (standing on the right foot's neutral placement).
+        pub start: Posture<T, J>,
+        /// A start a little further on, for warm re-optimisation.
+        pub moved: Posture<T, J>,
     }
 
-    impl<T: Real> Setup<T, { sagittal::JOINTS }> {
-        /// The sagittal problem of the reference data, from a stooped start with
-        /// the forearm horizontal; seeds along the joint box's diagonal.
-        pub fn sagittal() -> Self {
-            let a = anthropometry::<T>();
-            let model = sagittal::model(&a, Side::Right).expect("model");
-            let arm = arm::model(&a, Side::Right).expect("arm");
-            let muscles = ArmMuscles::mobl().expect("muscles");
-            let max = capacity_max(&arm, &muscles, true);
-            let lower = degrees([-20.0, 0.0, -30.0, 0.0, 10.0]);
-            let upper = degrees([90.0, 120.0, 30.0, 90.0, 120.0]);
-            let seeds = [0.25, 0.5, 0.75]
-                .map(|t| lower + (upper - lower) * real::<T>(t))
-                .to_vec();
-            let q = degrees([10.0, 20.0, 10.0, 45.0, 90.0]);
-            let start = Posture::standing(&model, Side::Right, &q).expect("start");
-            let moved = Posture::standing(
-                &model,
-                Side::Right,
-                &(q + degrees([0.5, 0.5, 0.0, 0.5, -0.5])),
-            )
-            .expect("moved");
-            Self {
-                sesc: Sesc::from_model(&model),
-                model,
-                arm,
-                muscles,
-                max,
-                lower,
-                upper,
-                part_box: Some(PartBox {
-                    lower: Vector3::new(real(0.25), real(-1.0), real(0.8)),
-                    upper: Vector3::new(real(0.7), real(1.0), real(1.5)),
-                }),
-                joints: ArmCapacity::<T>::SAGITTAL,
-                stance: Stance::Single(Side::Right),
-                limits: TorqueLimits::sagittal(),
-                seeds,
-                start,
-                moved,
-            }
-        }
-    }
-
-    impl<T: Real> Setup<T, { whole_body::JOINTS }> {
-        /// The whole-body problem of the tests: both feet planted, the right arm
-        /// raised forward, the trunk bent a little.
-        pub fn whole_body() -> Self {
+    impl<T: Real> WholeBody<T> {
+        /// The reference subject, the arm's `M_max` over its sampled range.
+        pub fn new() -> Self {
             let a = anthropometry::<T>();
             let model = whole_body::model(&a).expect("model");
             let arm = arm::model(&a, Side::Right).expect("arm");
             let muscles = ArmMuscles::mobl().expect("muscles");
             let max = capacity_max(&arm, &muscles, false);
-            let mut lower = SVector::<T, { whole_body::JOINTS }>::repeat(real(-0.5));
-            let mut upper = SVector::<T, { whole_body::JOINTS }>::repeat(real(0.5));
+            let mut lower = SVector::<T, J>::repeat(real(-0.5));
+            let mut upper = SVector::<T, J>::repeat(real(0.5));
             for leg in [whole_body::RIGHT_LEG, whole_body::LEFT_LEG] {
                 lower[leg + 3] = T::zero();
                 upper[leg + 3] = real(2.0);
@@ -816,7 +821,7 @@ pub mod posture {
                 lower[whole_body::RIGHT_ARM + i] = real(l);
                 upper[whole_body::RIGHT_ARM + i] = real(u);
             }
-            let mut q = SVector::<T, { whole_body::JOINTS }>::zeros();
+            let mut q = SVector::<T, J>::zeros();
             q[whole_body::RIGHT_ARM] = real(1.2);
             q[whole_body::RIGHT_ARM + 1] = real(0.3);
             q[whole_body::RIGHT_ARM + 3] = real(0.5);
@@ -834,36 +839,30 @@ pub mod posture {
                 max,
                 lower,
                 upper,
-                part_box: None,
-                joints: ArmCapacity::<T>::whole_body(Side::Right),
-                stance: Stance::Double,
-                limits: TorqueLimits::whole_body(),
                 seeds: Vec::new(),
                 start,
                 moved,
             }
         }
-    }
 
-    impl<T: Real, const N: usize> Setup<T, N> {
-        /// The problem; `seeded` adds the seeds.
-        pub fn problem(&self, seeded: bool) -> Problem<'_, T, N> {
+        /// The problem with a 3.4 kg tool in the right hand and `M̃ ≥ 0.8`;
+        /// `seeded` adds the seeds.
+        pub fn problem(&self, seeded: bool) -> Problem<'_, T, J> {
             let tool = Tool::new(real(3.4), Vector3::zeros()).expect("tool");
             let mut p = Problem::new(
                 &self.model,
                 &self.sesc,
                 Side::Right,
                 tool,
-                self.stance,
-                self.limits,
+                Stance::Double,
+                TorqueLimits::whole_body(),
             );
             p.lower = self.lower;
             p.upper = self.upper;
-            p.part_box = self.part_box;
             p.capacity = Some(ArmCapacity {
                 model: &self.arm,
                 muscles: &self.muscles,
-                joints: self.joints,
+                joints: ArmCapacity::<T>::whole_body(Side::Right),
                 max: self.max,
                 term: CapacityTerm::AtLeast(real(0.8)),
             });
@@ -871,6 +870,12 @@ pub mod posture {
                 p.seeds = &self.seeds;
             }
             p
+        }
+    }
+
+    impl<T: Real> Default for WholeBody<T> {
+        fn default() -> Self {
+            Self::new()
         }
     }
 }

@@ -181,49 +181,28 @@ fn observation_kernels_do_not_allocate() {
 
 #[test]
 fn posture_optimisation_does_not_allocate() {
-    use ergo_core::decide::optimal_posture::TorqueLimits;
     use ergo_core::decide::optimal_posture::{
-        ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start,
+        Optimizer, Progress, SagittalWorkstation, Settings, Start,
     };
-    let model = subject::sagittal::<f64>().expect("model");
-    let arm = subject::arm::<f64>().expect("arm");
-    let muscles = ArmMuscles::mobl().expect("muscles");
-    let sesc = Sesc::from_model(&model);
-    let seeds = [SVector::<f64, 5>::from([0.3, 0.5, 0.0, 0.6, 1.2])];
-    let start = Posture::standing(
-        &model,
-        Side::Right,
-        &SVector::from([0.1, 0.3, 0.1, 0.8, 1.5]),
-    )
-    .expect("start");
+    let a = subject::anthropometry::<f64>().expect("anthropometry");
+    let q = SVector::from([0.1, 0.3, 0.1, 0.8, 1.5]);
     let (_, n) = counted(|| {
-        let tool = Tool::new(3.4, Vector3::zeros()).expect("tool");
-        let mut p = Problem::new(
-            &model,
-            &sesc,
-            Side::Right,
-            tool,
-            Stance::Single(Side::Right),
-            TorqueLimits::sagittal(),
-        );
-        p.lower = SVector::from([-0.3, 0.0, -0.5, 0.0, 0.17]);
-        p.upper = SVector::from([1.5, 2.0, 0.5, 1.57, 2.09]);
-        p.part_box = Some(PartBox {
-            lower: Vector3::new(0.25, -1.0, 0.8),
-            upper: Vector3::new(0.7, 1.0, 1.5),
-        });
-        p.capacity = Some(ArmCapacity {
-            model: &arm,
-            muscles: &muscles,
-            joints: ArmCapacity::<f64>::SAGITTAL,
-            max: 0.125,
-            term: CapacityTerm::AtLeast(0.8),
-        });
-        p.seeds = &seeds;
+        let w = SagittalWorkstation::new(&a, Side::Right).expect("workstation");
+        let tool = SagittalWorkstation::polishing_tool().expect("tool");
+        let p = w.problem(tool, SagittalWorkstation::part_box());
+        let start = Posture::standing(&w.model, Side::Right, &q).expect("start");
         let mut opt = Optimizer::<f64, 5, 8>::new(Settings::default()).expect("optimiser");
         let cold = opt.solve(&p, &start, Start::Cold).expect("solve");
         let warm = opt.solve(&p, &start, Start::Warm).expect("solve");
-        std::hint::black_box((cold, warm, opt.active().count()));
+        opt.begin(&p, &start, Start::Cold).expect("begin");
+        let mut spread = None;
+        for _ in 0..200 {
+            if let Progress::Done(s) = opt.resume(&p, 1).expect("resume") {
+                spread = Some(s);
+                break;
+            }
+        }
+        std::hint::black_box((cold, warm, spread, opt.active().count()));
     });
     assert_eq!(n, 0, "the posture optimiser allocated");
 }

@@ -9,10 +9,8 @@ use ergo_core::decide::optimal_posture::{
     ArmCapacity, CapacityTerm, HandOrientation, Kind, Optimizer, PartBox, Settings, Solution,
     Start, Status,
 };
-use ergo_tests::posture::{SAGITTAL_ROWS, Setup, WHOLE_BODY_ROWS};
+use ergo_tests::posture::{SAGITTAL_ROWS, Sagittal, WHOLE_BODY_ROWS, WholeBody};
 use nalgebra::{SVector, Vector3};
-
-type Sagittal = Setup<f64, { sagittal::JOINTS }>;
 
 fn deg(d: [f64; 5]) -> SVector<f64, 5> {
     SVector::from(d.map(f64::to_radians))
@@ -22,8 +20,8 @@ fn optimizer() -> Optimizer<f64, { sagittal::JOINTS }, SAGITTAL_ROWS> {
     Optimizer::new(Settings::default()).expect("optimiser")
 }
 
-fn standing(s: &Sagittal, q: [f64; 5]) -> Posture<f64, 5> {
-    Posture::standing(&s.model, Side::Right, &deg(q)).expect("posture")
+fn standing(s: &Sagittal<f64>, q: [f64; 5]) -> Posture<f64, 5> {
+    Posture::standing(&s.workstation.model, Side::Right, &deg(q)).expect("posture")
 }
 
 /// kim2021 Fig. 5-7: with a 3.4 kg tool and M̃ ≥ 80 %, the optimum has a
@@ -32,7 +30,7 @@ fn standing(s: &Sagittal, q: [f64; 5]) -> Posture<f64, 5> {
 /// constraint the summed torque drops further.
 #[test]
 fn the_papers_trade_off_is_reproduced() {
-    let s = Sagittal::sagittal();
+    let s = Sagittal::<f64>::new();
     let mut p = s.problem(false);
     // The paper gives its six configurations (Fig. 5) as pictures, not
     // angles. These are REBA-risky postures in their spirit (upper arm
@@ -91,7 +89,7 @@ fn the_papers_trade_off_is_reproduced() {
 
 #[test]
 fn warm_starts_on_a_slowly_moving_problem_take_few_iterations() {
-    let s = Sagittal::sagittal();
+    let s = Sagittal::<f64>::new();
     let mut p = s.problem(false);
     p.capacity = None;
     let mut opt = optimizer();
@@ -116,7 +114,7 @@ fn warm_starts_on_a_slowly_moving_problem_take_few_iterations() {
 
 #[test]
 fn infeasible_constraints_are_named() {
-    let s = Sagittal::sagittal();
+    let s = Sagittal::<f64>::new();
     let mut p = s.problem(false);
     let capacity = p.capacity.expect("capacity");
     p.capacity = None;
@@ -147,7 +145,7 @@ fn infeasible_constraints_are_named() {
 
 #[test]
 fn whole_body_keeps_both_feet_planted() {
-    let w = Setup::<f64, { whole_body::JOINTS }>::whole_body();
+    let w = WholeBody::<f64>::new();
     let p = w.problem(false);
     let feet = |posture: &Posture<f64, 23>| {
         let k = Kinematics::compute(&w.model, posture).expect("kin");
@@ -180,7 +178,7 @@ fn whole_body_keeps_both_feet_planted() {
 #[test]
 fn f32_agrees_with_f64() {
     fn solve<T: ergo_core::Real>() -> (f64, bool, Status) {
-        let s = Setup::<T, { sagittal::JOINTS }>::sagittal();
+        let s = Sagittal::<T>::new();
         let mut opt =
             Optimizer::<T, 5, SAGITTAL_ROWS>::new(Settings::default()).expect("optimiser");
         let r = opt
@@ -212,7 +210,7 @@ fn f32_agrees_with_f64() {
 #[test]
 fn whole_body_f32_agrees_with_f64() {
     const J: usize = whole_body::JOINTS;
-    let w = Setup::<f64, J>::whole_body();
+    let w = WholeBody::<f64>::new();
     let long = Settings {
         max_iterations: 100,
         ..Settings::default()
@@ -222,7 +220,7 @@ fn whole_body_f32_agrees_with_f64() {
         .solve(&w.problem(false), &w.start, Start::Cold)
         .expect("solve");
     assert_eq!(r.status, Status::Converged);
-    let mut w32 = Setup::<f32, J>::whole_body();
+    let mut w32 = WholeBody::<f32>::new();
     let mut opt32 =
         Optimizer::<f32, J, WHOLE_BODY_ROWS>::new(Settings::default()).expect("optimiser");
     let cold = opt32
@@ -253,7 +251,7 @@ fn whole_body_f32_agrees_with_f64() {
 /// objective.
 #[test]
 fn hand_orientation_is_held() {
-    let s = Sagittal::sagittal();
+    let s = Sagittal::<f64>::new();
     let mut p = s.problem(false);
     p.capacity = None;
     let mut opt =
@@ -262,8 +260,8 @@ fn hand_orientation_is_held() {
     let axis = -Vector3::z();
     let direction = Vector3::x();
     let hand = |r: &Solution<f64, 5>| {
-        let kin = Kinematics::compute(&s.model, &r.posture).expect("kin");
-        kin.rotation(s.model.hand(Side::Right).expect("hand").link)
+        let kin = Kinematics::compute(&s.workstation.model, &r.posture).expect("kin");
+        kin.rotation(s.workstation.model.hand(Side::Right).expect("hand").link)
             .expect("link")
     };
     let angle = |r: &Solution<f64, 5>| {

@@ -14,7 +14,8 @@ use ergo_core::body::kinematics::Posture;
 use ergo_core::body::model::BodyModel;
 use ergo_core::body::presets::{sagittal, whole_body};
 use ergo_core::decide::optimal_posture::{
-    ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start, TorqueLimits,
+    ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, SagittalWorkstation, Settings, Start,
+    TorqueLimits,
 };
 use ergo_core::observe::cop::Stance;
 use ergo_core::observe::load::Tool;
@@ -182,43 +183,33 @@ fn trunk_octants<const N: usize>(
 #[test]
 fn optima_match_scipy_slsqp_on_the_sagittal_problem() {
     let r: Reference = oracle::load("posture/sagittal.json");
-    let model = subject::sagittal::<f64>().expect("model");
-    let arm = subject::arm::<f64>().expect("arm");
-    let muscles = ArmMuscles::mobl().expect("muscles");
-    let sesc = Sesc::from_model(&model);
+    let a = subject::anthropometry::<f64>().expect("anthropometry");
+    let w = SagittalWorkstation::new(&a, Side::Right).expect("workstation");
     // ergo's own scan of the sagittal arm agrees with the reference's maximum.
-    let max = capacity_max(&arm, &muscles, true);
     assert!(
-        (max - r.capacity_max).abs() <= 1e-3 * r.capacity_max,
-        "{max} vs {}",
+        (w.capacity_max - r.capacity_max).abs() <= 1e-3 * r.capacity_max,
+        "{} vs {}",
+        w.capacity_max,
         r.capacity_max
     );
-
     let tool = Tool::new(r.tool_mass, Vector3::zeros()).expect("tool");
-    let mut p = Problem::new(
-        &model,
-        &sesc,
-        Side::Right,
-        tool,
-        Stance::Single(Side::Right),
-        TorqueLimits::sagittal(),
-    );
     let (Some(lower), Some(upper)) = (r.box_lower, r.box_upper) else {
         panic!("the sagittal reference has a part box");
     };
-    p.part_box = Some(PartBox {
+    let part_box = PartBox {
         lower: Vector3::from(lower),
         upper: Vector3::from(upper),
-    });
-    p.capacity = Some(ArmCapacity {
-        model: &arm,
-        muscles: &muscles,
-        joints: ArmCapacity::<f64>::SAGITTAL,
+    };
+    // The workstation problem with the reference's tool, box, M_max and
+    // threshold (`compare` sets its bounds, margin and seeds).
+    let mut p = w.problem(tool, part_box);
+    p.capacity = p.capacity.map(|c| ArmCapacity {
         max: r.capacity_max,
         term: CapacityTerm::AtLeast(r.threshold),
+        ..c
     });
     let (compared, _) =
-        compare::<{ sagittal::JOINTS }, 8>(&r, &model, &p, Settings::default(), None, 0);
+        compare::<{ sagittal::JOINTS }, 8>(&r, &w.model, &p, Settings::default(), None, 0);
     assert!(compared >= 45, "{compared}");
 }
 

@@ -5,11 +5,11 @@
 
 use ergo_core::body::Side;
 use ergo_core::body::kinematics::Posture;
-use ergo_core::body::presets::{sagittal, whole_body};
+use ergo_core::body::presets::sagittal;
 use ergo_core::decide::optimal_posture::{Optimizer, Problem, Progress, Settings, Solution, Start};
 use ergo_core::observe::load::Tool;
 use ergo_core::{Error, Input, Real, real};
-use ergo_tests::posture::{SAGITTAL_ROWS, Setup, WHOLE_BODY_ROWS};
+use ergo_tests::posture::{SAGITTAL_ROWS, Sagittal, WHOLE_BODY_ROWS, WholeBody};
 use nalgebra::{SVector, Vector3};
 use proptest::prelude::*;
 
@@ -75,7 +75,7 @@ fn same_iterates<T: Real, const N: usize, const M: usize>(
 #[test]
 fn resumed_sagittal_optimisations_take_the_same_iterates() {
     fn check<T: Real>() {
-        let s = Setup::<T, { sagittal::JOINTS }>::sagittal();
+        let s = Sagittal::<T>::new();
         let (plain, seeded) = (s.problem(false), s.problem(true));
         same_iterates::<T, 5, SAGITTAL_ROWS>(&plain, &seeded, &s.start, &s.moved);
     }
@@ -86,7 +86,7 @@ fn resumed_sagittal_optimisations_take_the_same_iterates() {
 #[test]
 fn resumed_whole_body_optimisations_take_the_same_iterates() {
     fn check<T: Real>() {
-        let w = Setup::<T, { whole_body::JOINTS }>::whole_body();
+        let w = WholeBody::<T>::new();
         let p = w.problem(false);
         let mut one =
             Optimizer::<T, 23, WHOLE_BODY_ROWS>::new(Settings::default()).expect("optimiser");
@@ -117,10 +117,10 @@ proptest! {
         q in proptest::array::uniform5(-0.5f64..2.0),
         margin in 0.0f64..0.12,
     ) {
-        let s = Setup::<f64, { sagittal::JOINTS }>::sagittal();
+        let s = Sagittal::<f64>::new();
         let mut p = s.problem(true);
         p.cop_margin = margin;
-        let start = Posture::standing(&s.model, Side::Right, &SVector::from(q)).expect("start");
+        let start = Posture::standing(&s.workstation.model, Side::Right, &SVector::from(q)).expect("start");
         let settings = Settings::default();
         let bound = per_iteration(&settings);
         let mut opt = Optimizer::<f64, 5, SAGITTAL_ROWS>::new(settings).expect("optimiser");
@@ -140,7 +140,7 @@ proptest! {
 
 #[test]
 fn misuse_is_an_error_that_keeps_the_optimisation() {
-    let s = Setup::<f64, { sagittal::JOINTS }>::sagittal();
+    let s = Sagittal::<f64>::new();
     let p = s.problem(false);
     let mut opt = Optimizer::<f64, 5, SAGITTAL_ROWS>::new(Settings::default()).expect("optimiser");
     let whole = opt.clone().solve(&p, &s.start, Start::Cold).expect("solve");

@@ -8,7 +8,7 @@ use ergo_core::decide::optimal_posture::{Optimizer, Problem, Settings, Solution,
 
 // Not every bench that includes the workloads uses these.
 #[allow(unused_imports)]
-pub use ergo_tests::posture::{SAGITTAL_ROWS, Setup, WHOLE_BODY_ROWS};
+pub use ergo_tests::posture::{SAGITTAL_ROWS, Sagittal, WHOLE_BODY_ROWS, WholeBody};
 
 /// A fresh optimiser with default settings.
 pub fn optimizer<T: Real, const N: usize, const M: usize>() -> Optimizer<T, N, M> {

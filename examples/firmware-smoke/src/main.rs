@@ -18,16 +18,14 @@ use cortex_m_semihosting::{debug, hprintln};
 use ergo_core::assess::fatigue::{Fatigue, FatigueParams};
 use ergo_core::assess::manipulability::Manipulability;
 use ergo_core::assess::muscle::{ArmMuscles, muscular_manipulability};
-use ergo_core::assess::workspace::{ArmRange, DEFAULT_GRID, scan};
+use ergo_core::assess::workspace::{ArmRange, scan};
 use ergo_core::body::Side;
 use ergo_core::body::anthropometry::{Anthropometry, Sex};
 use ergo_core::body::environment::Environment;
 use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture};
 use ergo_core::body::presets::{arm, sagittal};
 use ergo_core::decide::handload::{Contact, HandLoad4};
-use ergo_core::decide::optimal_posture::{
-    ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start, TorqueLimits,
-};
+use ergo_core::decide::optimal_posture::{Optimizer, SagittalWorkstation, Settings, Start};
 use ergo_core::observe::cop::{Stance, cop};
 use ergo_core::observe::kalman::{ComFilter, KalmanSettings};
 use ergo_core::observe::load::{HandLoads, Tool};
@@ -125,55 +123,19 @@ fn hand_load() -> Result<f32, ergo_core::decide::handload::HandLoadError> {
 }
 
 /// The sagittal posture optimisation of the host's tests and benches
-/// (`ergo_tests::posture`): 3.4 kg tool, M̃ ≥ 80 %, part box, 2 cm CoP margin,
-/// from hip 10°, knee 20°, ankle 10°, shoulder 45°, elbow 90°. Returns the
+/// (`SagittalWorkstation`, as `ergo_tests::posture`): 3.4 kg tool, M̃ ≥ 80 %,
+/// part box, 2 cm CoP margin, one start at hip 10°, knee 20°, ankle 10°,
+/// shoulder 45°, elbow 90°. Returns the
 /// objective before and after, the optimum's M̃, the iterations and whether
 /// it converged.
 fn posture_optimisation() -> Result<(f32, f32, f32, usize, bool), ergo_core::Error> {
     let a = Anthropometry::<f32>::de_leva(Sex::Male, 75.0, 1.80)?;
-    let model = sagittal::model(&a, Side::Right)?;
-    let arm_model = arm::model(&a, Side::Right)?;
-    let muscles = ArmMuscles::mobl()?;
-    let sesc = Sesc::from_model(&model);
-    let range = ArmRange::sagittal();
-    let mut kin = Kinematics::new(&arm_model);
-    let base = Posture::zero();
-    let max = scan(
-        &mut kin,
-        &base,
-        Side::Right,
-        [0, 1, 2, 3],
-        &muscles,
-        &range,
-        &DEFAULT_GRID,
-        &mut [],
-    )?
-    .max;
+    let w = SagittalWorkstation::new(&a, Side::Right)?;
+    let tool = SagittalWorkstation::polishing_tool()?;
+    let mut p = w.problem(tool, SagittalWorkstation::part_box());
+    p.seeds = &[];
     let deg = |d: [f32; 5]| SVector::from(d.map(f32::to_radians));
-    let tool = Tool::new(3.4, Vector3::zeros())?;
-    let limits = TorqueLimits::sagittal();
-    let mut p = Problem::new(
-        &model,
-        &sesc,
-        Side::Right,
-        tool,
-        Stance::Single(Side::Right),
-        limits,
-    );
-    p.lower = deg([-20.0, 0.0, -30.0, 0.0, 10.0]);
-    p.upper = deg([90.0, 120.0, 30.0, 90.0, 120.0]);
-    p.part_box = Some(PartBox {
-        lower: Vector3::new(0.25, -1.0, 0.8),
-        upper: Vector3::new(0.7, 1.0, 1.5),
-    });
-    p.capacity = Some(ArmCapacity {
-        model: &arm_model,
-        muscles: &muscles,
-        joints: ArmCapacity::<f32>::SAGITTAL,
-        max,
-        term: CapacityTerm::AtLeast(0.8),
-    });
-    let start = Posture::standing(&model, Side::Right, &deg([10.0, 20.0, 10.0, 45.0, 90.0]))?;
+    let start = Posture::standing(&w.model, Side::Right, &deg([10.0, 20.0, 10.0, 45.0, 90.0]))?;
     let mut opt = Optimizer::<f32, 5, 8>::new(Settings::default())?;
     let s = opt.solve(&p, &start, Start::Cold)?;
     let converged =

@@ -66,7 +66,9 @@
 //!
 //! **Files.** `problem.rs` (the problem and its parts), `evaluator.rs` (the
 //! model at one posture and its differences), `optimizer.rs` (settings,
-//! results, the starts spread over calls).
+//! results, the starts spread over calls), [`sagittal`] (the sagittal
+//! workstation problem of the examples and tests, built in one place:
+//! [`SagittalWorkstation`]).
 //!
 //! ```
 //! use ergo_core::body::anthropometry::{Anthropometry, Sex};
@@ -98,9 +100,11 @@
 mod evaluator;
 mod optimizer;
 mod problem;
+pub mod sagittal;
 
 pub use crate::decide::sqp::{Info, Status};
 pub use optimizer::{Assessment, Optimizer, Progress, Settings, Solution, Start};
 pub use problem::{
     ArmCapacity, CapacityTerm, HandOrientation, Kind, PartBox, Problem, TorqueLimits,
 };
+pub use sagittal::SagittalWorkstation;
