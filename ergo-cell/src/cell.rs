@@ -310,7 +310,7 @@ impl<T: Real> Cell<T> {
         d.state = state;
         d.hand = hand;
         d.with_worker = self.task.with_worker();
-        d.target = self.planner.target(hand, self.task.since());
+        d.target = last.and_then(|p| p.target);
         d.capacity = last.and_then(|p| p.after.capacity);
         d.guide = last
             .filter(|p| shown && p.target.is_some())

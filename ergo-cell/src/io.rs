@@ -172,7 +172,7 @@ pub struct Diagnostics<T: Real> {
     /// ΔΓ per sagittal joint of the tool in the hand holding it (kim2021
     /// eq. 8), from a fresh body state.
     pub overloading: Option<SVector<T, BODY_JOINTS>>,
-    /// The latest optimised target the task may take.
+    /// The robot target of the last plan for the task's hand.
     pub target: Option<Target<T>>,
     /// `M̃` of the optimum behind that target.
     pub capacity: Option<T>,

@@ -117,9 +117,12 @@ fn a_wrong_side_state_starts_no_optimisation() {
     let mut world = World::new(&c);
     let mut cell = Cell::new(&c, &world.q).expect("cell");
     world.tool = Some(Side::Right);
-    world.body = BodyFault::OnlySide(Side::Left);
+    // The step that enters the wait has planned before the task moved on:
+    // from the next step on, only the left side's posture arrives.
     let waiting = |o: &Output<f64>| o.diagnostics.state == st(Phase::CoManipulation, Step::Waiting);
-    run(&mut cell, &mut world, 20_000, |_| {}, waiting);
+    let out = run(&mut cell, &mut world, 20_000, |_| {}, waiting);
+    assert!(!out.diagnostics.optimising);
+    world.body = BodyFault::OnlySide(Side::Left);
     for _ in 0..500 {
         let out = cell.step(&world.inputs(), &mut ());
         world.advance(&out);
