@@ -189,7 +189,8 @@ impl<T: Real> Geometry<T> {
     /// carrying; the robot side of the shared workspace 0.35-0.72 m ahead,
     /// ±0.45 m across, −0.05-0.55 m above the table.
     pub fn kim2019() -> Self {
-        let carrying = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), real(core::f64::consts::FRAC_PI_2));
+        let carrying =
+            UnitQuaternion::from_axis_angle(&Vector3::y_axis(), real(core::f64::consts::FRAC_PI_2));
         let pose = |x: f64, y: f64, z: f64| {
             Isometry3::from_parts(Translation3::new(real(x), real(y), real(z)), carrying)
         };

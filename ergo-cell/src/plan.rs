@@ -12,13 +12,13 @@
 //! newer. An optimisation whose wait ended, or whose hand is no longer the
 //! task's, is dropped.
 
+use ergo_core::Real;
 use ergo_core::body::Side;
 use ergo_core::body::kinematics::Posture;
 use ergo_core::decide::optimal_posture::{Info, Optimizer, Progress, Solution, Start};
 use ergo_core::robot::handover::robot_target;
 use ergo_core::robot::task::Target;
 use ergo_core::time::{Duration, Instant};
-use ergo_core::Real;
 use nalgebra::Isometry3;
 
 use crate::config::Geometry;
@@ -175,7 +175,14 @@ impl<T: Real> Planner<T> {
         work
     }
 
-    fn begin(&mut self, setup: &SideSetup<T>, hand: Side, posture: &Posture<T, J>, time: Instant, secs: T) {
+    fn begin(
+        &mut self,
+        setup: &SideSetup<T>,
+        hand: Side,
+        posture: &Posture<T, J>,
+        time: Instant,
+        secs: T,
+    ) {
         let start = self.optimizer.begin(&setup.problem(), posture, Start::Cold);
         self.run = start.is_ok().then_some(Run {
             hand,

@@ -70,7 +70,10 @@ fn from_f32<T: Real>(x: f32) -> T {
 
 /// Writes `values` as `f32`s from byte `at`.
 fn put_floats<T: Real>(out: &mut [u8; RECORD_LEN], at: usize, values: impl Iterator<Item = T>) {
-    let chunks = out.get_mut(at..).into_iter().flat_map(|s| s.chunks_exact_mut(4));
+    let chunks = out
+        .get_mut(at..)
+        .into_iter()
+        .flat_map(|s| s.chunks_exact_mut(4));
     for (chunk, v) in chunks.zip(values) {
         chunk.copy_from_slice(&to_f32(v).to_le_bytes());
     }

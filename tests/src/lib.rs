@@ -888,9 +888,7 @@ pub mod cell_world {
     //! told to, the worker stands with the right arm forward, and the test
     //! sets the link, the tool hand and what is wrong with the body state.
 
-    use ergo_cell::{
-        BodyInput, CellConfig, Duration, Inputs, Instant, Link, Output, RobotInput,
-    };
+    use ergo_cell::{BodyInput, CellConfig, Duration, Inputs, Instant, Link, Output, RobotInput};
     use ergo_core::body::Side;
     use ergo_core::body::anthropometry::{Anthropometry, Sex};
     use ergo_core::body::kinematics::Posture;

@@ -50,7 +50,11 @@ fn at_the_optimum() -> (Cell<f64>, World, Vec<Output<f64>>) {
 #[test]
 fn the_fault_free_task_reaches_the_optimum_with_the_optimisation_spread() {
     let (_, _, outs) = at_the_optimum();
-    let states: Vec<State> = outs.iter().filter_map(|o| o.transition).map(|t| t.to).collect();
+    let states: Vec<State> = outs
+        .iter()
+        .filter_map(|o| o.transition)
+        .map(|t| t.to)
+        .collect();
     assert_eq!(
         states,
         [
@@ -65,7 +69,10 @@ fn the_fault_free_task_reaches_the_optimum_with_the_optimisation_spread() {
     );
     let budget = config().plan.iterations_per_step;
     assert!(outs.iter().all(|o| o.diagnostics.iterations <= budget));
-    assert!(outs.iter().all(|o| matches!(o.command, Command::Torque(t) if t.iter().all(|x| x.is_finite()))));
+    assert!(
+        outs.iter()
+            .all(|o| matches!(o.command, Command::Torque(t) if t.iter().all(|x| x.is_finite())))
+    );
     let plans: Vec<_> = outs.iter().filter_map(|o| o.plan).collect();
     assert_eq!(plans.len(), 1, "one optimisation");
     let p = plans[0];
@@ -94,9 +101,15 @@ fn a_stale_missing_foreign_or_wrong_side_body_state_holds_the_part() {
             let out = cell.step(&world.inputs(), &mut ());
             world.advance(&out);
             assert_eq!(out.diagnostics.fault, Some(Fault::StaleBody), "{fault:?}");
-            assert!(matches!(out.command, Command::Torque(_)), "the impedance keeps the part");
+            assert!(
+                matches!(out.command, Command::Torque(_)),
+                "the impedance keeps the part"
+            );
             assert_eq!(out.diagnostics.desired, desired, "the part stays put");
-            assert!(out.diagnostics.overloading.is_none(), "no ΔΓ from unusable data");
+            assert!(
+                out.diagnostics.overloading.is_none(),
+                "no ΔΓ from unusable data"
+            );
             let want = match fault {
                 BodyFault::Stale => BodyStatus::Stale,
                 BodyFault::Missing => BodyStatus::Missing,

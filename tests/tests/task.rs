@@ -85,7 +85,10 @@ impl Run {
             i.tool = Some(Side::Right);
             i.grip = GripState::Holding;
         });
-        assert_eq!(out.motion, Motion::MoveTo(poses().presentation[Side::Right.index()]));
+        assert_eq!(
+            out.motion,
+            Motion::MoveTo(poses().presentation[Side::Right.index()])
+        );
         self.step(|i| {
             i.tool = Some(Side::Right);
             i.grip = GripState::Holding;
