@@ -1,4 +1,4 @@
-//! Instruction counts of the observation kernels under callgrind: one kernel
+//! Instruction counts of the kernels under callgrind: one kernel
 //! per run, selected by name, measured inside `icount::measure`.
 //!
 //! `benches/icount.sh` builds this and runs every kernel under
@@ -262,6 +262,47 @@ fn run_capacity<T: Real>(kernel: &str) {
     }
 }
 
+const CONTROL: [&str; 5] = [
+    "impedance_torques_7",
+    "cartesian_inertia_7",
+    "damping_matrix_6",
+    "external_wrench_7",
+    "inverse_kinematics_near_seed",
+];
+
+fn run_control<T: Real>(kernel: &str) {
+    use ergo_core::robot::contact_force::external_wrench;
+    use ergo_core::robot::impedance::{cartesian_inertia, damping_matrix};
+    use workloads::control::{Cycle, Lbr};
+    let w = Cycle::<T>::new();
+    let lbr = Lbr::<T>::new();
+    match kernel {
+        "impedance_torques_7" => {
+            let input = w.input();
+            let _ = measure(|| w.imp.torques(black_box(&input)));
+        }
+        "cartesian_inertia_7" => {
+            let _ = measure(|| cartesian_inertia(black_box(&w.j), black_box(&w.m)));
+        }
+        "damping_matrix_6" => {
+            let _ = measure(|| damping_matrix(black_box(&w.k), black_box(&w.lambda), real(0.7)));
+        }
+        "external_wrench_7" => {
+            let _ = measure(|| external_wrench(black_box(&w.j), black_box(&w.tau), real(0.0)));
+        }
+        "inverse_kinematics_near_seed" => {
+            let _ = measure(|| {
+                lbr.arm.inverse_kinematics(
+                    black_box(&lbr.target),
+                    black_box(&lbr.seed),
+                    &lbr.settings,
+                )
+            });
+        }
+        other => panic!("unknown kernel {other}; try `list`"),
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args()
         .skip(1)
@@ -271,6 +312,9 @@ fn main() {
         for scalar in ["f64", "f32"] {
             for k in CAPACITY {
                 println!("capacity {scalar} {k}");
+            }
+            for k in CONTROL {
+                println!("control {scalar} {k}");
             }
             for k in QP {
                 println!("qp {scalar} {k}");
@@ -300,6 +344,8 @@ fn main() {
         ("posture", "f32") => run_posture::<f32>(kernel),
         ("qp", "f32") => run_qp::<f32>(kernel),
         ("capacity", "f32") => run_capacity::<f32>(kernel),
+        ("control", "f64") => run_control::<f64>(kernel),
+        ("control", "f32") => run_control::<f32>(kernel),
         ("sagittal", "f64") => run::<f64, 5, 12>(
             kernel,
             &sagittal::model(&a64, Side::Right).expect("model"),

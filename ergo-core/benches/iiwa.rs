@@ -7,21 +7,22 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ergo_core::robot::iiwa::{Iiwa14, IkSettings};
 use ergo_core::{Real, real};
-use nalgebra::{Isometry3, SVector, Vector3};
+use nalgebra::Vector3;
+
+mod workloads;
+use workloads::control::Lbr;
 
 fn bench_scalar<T: Real>(c: &mut Criterion, name: &str) {
     let mut g = c.benchmark_group(name);
-    let arm = Iiwa14::<T>::new()
-        .with_tool(
-            Isometry3::translation(T::zero(), T::zero(), real(0.1)),
-            real(1.0),
-            Vector3::zeros(),
-        )
-        .expect("tool");
-    let q = SVector::<T, 7>::from([0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1].map(real::<T>));
-    let qd = SVector::<T, 7>::from([0.5, -0.4, 0.3, 0.6, -0.2, 0.1, 0.4].map(real::<T>));
+    let Lbr {
+        arm,
+        q,
+        qd,
+        target,
+        seed,
+        settings,
+    } = Lbr::<T>::new();
     let gravity = Vector3::new(T::zero(), T::zero(), real(-9.81));
     g.bench_function("forward_kinematics", |b| {
         b.iter(|| arm.forward_kinematics(black_box(&q)))
@@ -34,9 +35,6 @@ fn bench_scalar<T: Real>(c: &mut Criterion, name: &str) {
     g.bench_function("coriolis_torques", |b| {
         b.iter(|| arm.coriolis_torques(black_box(&q), black_box(&qd)))
     });
-    let target = arm.forward_kinematics(&q).expect("fk");
-    let seed = q.add_scalar(real(0.1));
-    let settings = IkSettings::default();
     g.bench_function("inverse_kinematics_near_seed", |b| {
         b.iter(|| arm.inverse_kinematics(black_box(&target), black_box(&seed), &settings))
     });

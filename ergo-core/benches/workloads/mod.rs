@@ -1,9 +1,10 @@
-//! The workloads measured by `observation.rs` (time) and `icount.rs`
+//! The workloads measured by the criterion benches (time) and `icount.rs`
 //! (instruction counts), shared so both measure the same thing.
 
 #![allow(dead_code, unreachable_pub)]
 
 pub mod capacity;
+pub mod control;
 pub mod posture;
 pub mod qp;
 
