@@ -1,0 +1,162 @@
+//! The iterations: proximal outer steps for a semidefinite `H` around the
+//! dual active-set method for the strictly convex least-distance problem
+//! (DAQP steps 2-4).
+
+use nalgebra::SVector;
+
+use crate::Real;
+
+use super::{Info, QpSolver, Status};
+
+impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
+    /// One solve from the current working set; `spent` iterations count
+    /// against the cap already.
+    pub(super) fn solve_from_working_set(&mut self, spent: usize) -> Status {
+        self.infeasible_len = 0;
+        let mut info = Info {
+            iterations: spent,
+            ..Info::default()
+        };
+        let mut x_prev = self.x;
+        let mut status = Status::MaxProximalIterations;
+        let mut last_step = T::zero();
+        let outer = if self.eps > T::zero() {
+            self.settings.max_proximal_iterations
+        } else {
+            1
+        };
+        for k in 0..outer {
+            info.proximal_iterations = k + 1;
+            let f = self.f - x_prev * self.eps;
+            let inner = self.solve_inner(&f, &mut info.iterations);
+            if inner != Status::Solved {
+                status = inner;
+                break;
+            }
+            if self.eps == T::zero() {
+                status = Status::Solved;
+                break;
+            }
+            let step = (self.x - x_prev).amax();
+            x_prev = self.x;
+            if self.proximal_settled(k, step, last_step) {
+                status = Status::Solved;
+                break;
+            }
+            last_step = step;
+        }
+        info.working_set = self.len;
+        info.status = self.checked(status, &mut info);
+        self.info = info;
+        info.status
+    }
+
+    /// One strictly convex solve with linear term `f`.
+    fn solve_inner(&mut self, f: &SVector<T, N>, iterations: &mut usize) -> Status {
+        // v0 = R⁻ᵀ f; the shifts m_c · v0 are needed only for the working set.
+        let v0 = self.shift_of(f);
+        self.v0 = v0;
+        for i in 0..self.len {
+            let (c, s, _) = self.ws[i];
+            self.ws_bound[i] = self.bound_of(c, s);
+        }
+        for i in 0..self.len {
+            self.fwd[i] = self.forward_entry(i);
+        }
+        if !self.prepare_working_set() {
+            return Status::Infeasible;
+        }
+        let tol_p = self.settings.primal_tolerance;
+        let tol_d = self.settings.dual_tolerance;
+        // The last primal point in the LDP variables, `u = R x = v − v0`:
+        // `x` itself is formed only when bounds on it need checking.
+        let mut last = None;
+        loop {
+            if *iterations >= self.settings.max_iterations {
+                if let Some(u) = last {
+                    self.x = self.primal(&u);
+                }
+                return Status::MaxIterations;
+            }
+            *iterations += 1;
+            let n = self.len;
+            let star = self.back_solve(&self.fwd);
+            if !star.iter().all(|x| x.is_finite()) {
+                return Status::NumericalError;
+            }
+            let blocking = (0..n)
+                .filter(|&i| !self.ws[i].2 && star[i] < -tol_d)
+                .map(|i| (i, self.lambda[i] / (self.lambda[i] - star[i])))
+                .fold(None, |best: Option<(usize, T)>, (i, t)| match best {
+                    Some((_, bt)) if bt <= t => best,
+                    _ => Some((i, t)),
+                });
+            if let Some((i, t)) = blocking {
+                for k in 0..n {
+                    let l = self.lambda[k];
+                    self.lambda[k] = l + (star[k] - l) * t;
+                }
+                self.remove(i);
+                continue;
+            }
+            self.lambda = star;
+            // Primal point v = −Σ λ_i s_i m_i, by dense axpys even for the
+            // sparse rows (see the module's notes on sparse rows).
+            let mut v = SVector::<T, N>::zeros();
+            for i in 0..n {
+                let (c, s, _) = self.ws[i];
+                let coefficient = self.lambda[i] * s;
+                for (vk, &mk) in v.as_mut_slice().iter_mut().zip(self.row(c)) {
+                    *vk -= coefficient * mk;
+                }
+            }
+            let u = v - v0;
+            last = Some(u);
+            if self.bounded {
+                self.x = self.primal(&u);
+            }
+            let Some((c, s)) = self.most_violated(&u, tol_p) else {
+                if !self.bounded {
+                    self.x = self.primal(&u);
+                }
+                return Status::Solved;
+            };
+            // A dependent constraint gives the dual null direction p (p_j = 1
+            // for c): step along it until a working-set multiplier reaches
+            // zero and drop that constraint, until c is independent (at most
+            // N rounds; more than one only when rounding hides which
+            // constraint the dependency needs), or prove infeasibility.
+            let mut added = T::zero();
+            let mut rounds = 0;
+            while let Err(y) = self.push(c, s, false) {
+                rounds += 1;
+                if rounds > N {
+                    return Status::NumericalError;
+                }
+                let n = self.len;
+                let p = self.null_direction(y);
+                // Entries at rounding level are zero: a certificate whose
+                // other entries are all non-negative proves infeasibility.
+                let noise = tol_d * p.amax().max(T::one());
+                let block = (0..n)
+                    .filter(|&i| !self.ws[i].2 && p[i] < -noise)
+                    .map(|i| (i, -self.lambda[i] / p[i]))
+                    .fold(None, |best: Option<(usize, T)>, (i, t)| match best {
+                        Some((_, bt)) if bt <= t => best,
+                        _ => Some((i, t)),
+                    });
+                let Some((i, t)) = block else {
+                    self.record_infeasible(c, &p);
+                    return Status::Infeasible;
+                };
+                for k in 0..n {
+                    self.lambda[k] += p[k] * t;
+                }
+                added += t;
+                self.remove(i);
+            }
+            let last = self.len - 1;
+            self.lambda[last] = added;
+        }
+    }
+}

@@ -1,0 +1,194 @@
+//! The least-distance form of the problem (DAQP step 1): `H = L Lᵀ`,
+//! `R = Lᵀ`, the rows of `M = [R⁻¹; A R⁻¹]` and the products with them,
+//! the shift `v0 = R⁻ᵀ f` and the way back, `x = R⁻¹ u`.
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::Real;
+use crate::math::linalg::cholesky;
+
+use super::dense::{add_combination, dot, take_off_above};
+use super::pattern::{RowPattern, gather_dot};
+use super::{Constraint, QpSolver};
+
+impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
+    /// `v0 = R⁻ᵀ f`: `L v0 = f` by forward substitution (a scaling when `H`
+    /// is diagonal).
+    pub(super) fn shift_of(&self, f: &SVector<T, N>) -> SVector<T, N> {
+        let (l, inv) = (&self.chol, &self.chol_inv_diag);
+        if self.diagonal {
+            return f.component_mul(inv);
+        }
+        // Full fixed-length columns (their zeros above the diagonal change
+        // nothing), with the diagonal entry restored after each axpy.
+        let mut y = *f;
+        for k in 0..N {
+            let yk = y[k] * inv[k];
+            if yk != T::zero() {
+                y.axpy(-yk, &l.column(k), T::one());
+            }
+            y[k] = yk;
+        }
+        y
+    }
+
+    /// `x = R⁻¹ u`: `Lᵀ x = u` by back substitution ([`take_off_above`]; a
+    /// scaling when `H` is diagonal).
+    pub(super) fn primal(&self, u: &SVector<T, N>) -> SVector<T, N> {
+        let (l, inv) = (&self.chol, &self.chol_inv_diag);
+        if self.diagonal {
+            return u.component_mul(inv);
+        }
+        let mut x = *u;
+        for k in (0..N).rev() {
+            x[k] *= inv[k];
+            take_off_above(&mut x, l, k);
+        }
+        x
+    }
+
+    /// `m_c · v0`: how far the change of variables moves constraint `c`.
+    pub(super) fn shift(&self, c: Constraint) -> T {
+        self.row_dot(c, &self.v0.data.0[0])
+    }
+
+    /// The indices of the non-zeros of `m_c` if the products with it follow
+    /// them (sparse rows, and few non-zeros in this one).
+    fn support(&self, c: Constraint) -> Option<&[u16]> {
+        if !self.sparse {
+            return None;
+        }
+        match c {
+            Constraint::Bound(i) => Some(self.pattern.diagonal(i)),
+            Constraint::Row(i) => self.pattern.sparse_row(i),
+        }
+    }
+
+    /// `m_c · b`, over `m_c`'s non-zeros when it is sparse.
+    pub(super) fn row_dot(&self, c: Constraint, b: &[T; N]) -> T {
+        match self.support(c) {
+            Some(index) => gather_dot(index, self.row(c), b),
+            None => dot(self.row(c), b),
+        }
+    }
+
+    /// `m_a · m_b`, over the non-zeros of the sparser of the two.
+    pub(super) fn pair_dot(&self, a: Constraint, b: Constraint) -> T {
+        let (ra, rb) = (self.row(a), self.row(b));
+        match (self.support(a), self.support(b)) {
+            (Some(ia), Some(ib)) if ib.len() < ia.len() => gather_dot(ib, rb, ra),
+            (Some(index), _) => gather_dot(index, ra, rb),
+            (None, Some(index)) => gather_dot(index, rb, ra),
+            (None, None) => dot(ra, rb),
+        }
+    }
+
+    /// A row of `M = [R⁻¹; A R⁻¹]`: a contiguous column of the stored rows.
+    pub(super) fn row(&self, c: Constraint) -> &[T; N] {
+        match c {
+            Constraint::Bound(i) => &self.bound_rows.data.0[i],
+            Constraint::Row(i) => &self.general_rows.data.0[i],
+        }
+    }
+}
+
+/// The lower Cholesky factor of `H` (see [`cholesky`]); for a diagonal `H`
+/// the square roots of its diagonal, with the same failure on a pivot that
+/// is not positive.
+pub(super) fn factor<T: Real, const N: usize>(
+    h: &SMatrix<T, N, N>,
+    diagonal: bool,
+) -> Option<SMatrix<T, N, N>> {
+    if !diagonal {
+        return cholesky(h);
+    }
+    let d = h.diagonal();
+    d.iter()
+        .all(|&x| x > T::zero() && x.is_finite())
+        .then(|| SMatrix::from_diagonal(&d.map(|x| x.sqrt())))
+}
+
+/// The inverse of a lower-triangular `L` with a non-zero diagonal, written
+/// into `inv`, by column forward substitution: axpys on contiguous columns
+/// that skip zeros.
+pub(super) fn lower_inverse<T: Real, const N: usize>(
+    l: &SMatrix<T, N, N>,
+    inv: &mut SMatrix<T, N, N>,
+) {
+    *inv = SMatrix::zeros();
+    for j in 0..N {
+        let mut b = inv.column_mut(j);
+        b[j] = T::one();
+        for k in j..N {
+            let yk = b[k] / l[(k, k)];
+            b[k] = yk;
+            if yk != T::zero() && k + 1 < N {
+                b.rows_range_mut(k + 1..)
+                    .axpy(-yk, &l.column(k).rows_range(k + 1..), T::one());
+            }
+        }
+    }
+}
+
+/// The rows of `A R⁻¹` for a diagonal `R`, `a_ik / L_kk`, on `A`'s pattern
+/// (into `rows`, transposed; the other entries are left as they are).
+/// Returns how many of the pattern's entries of `A` are non-zero, and
+/// whether they are all finite.
+pub(super) fn pattern_rows<T: Real, const N: usize, const M: usize>(
+    a: &SMatrix<T, M, N>,
+    inv_diag: &SVector<T, N>,
+    pattern: &RowPattern<M, N>,
+    rows: &mut SMatrix<T, N, M>,
+) -> (usize, bool) {
+    let mut nonzeros = 0;
+    let mut check = T::zero();
+    for (i, row) in rows.data.0.iter_mut().enumerate() {
+        for &k in pattern.row(i) {
+            let k = usize::from(k);
+            let x = a.data.0[k][i];
+            nonzeros += usize::from(x != T::zero());
+            check += x * T::zero();
+            row[k] = x * inv_diag[k];
+        }
+    }
+    (nonzeros, check == T::zero())
+}
+
+/// `A R⁻¹ = A L⁻ᵀ` into `columns` and its transpose into `rows`, without
+/// forming the inverse (`inv_diag` holds `1 / L_kk`). For a diagonal `L` it
+/// is `A` with column `k` scaled by `1 / L_kk`. Otherwise `X Lᵀ = A` is
+/// solved column by column, `x_j = (a_j − Σ_{k<j} L_jk x_k) / L_jj`, in
+/// place on a copy of `A`, four columns per pass ([`add_combination`]).
+pub(super) fn general_rows<T: Real, const N: usize, const M: usize>(
+    a: &SMatrix<T, M, N>,
+    l: &SMatrix<T, N, N>,
+    inv_diag: &SVector<T, N>,
+    diagonal: bool,
+    columns: &mut SMatrix<T, M, N>,
+    rows: &mut SMatrix<T, N, M>,
+) {
+    if diagonal {
+        for (j, (column, source)) in columns.data.0.iter_mut().zip(&a.data.0).enumerate() {
+            let scale = inv_diag[j];
+            for (c, &x) in column.iter_mut().zip(source) {
+                *c = x * scale;
+            }
+        }
+    } else {
+        *columns = *a;
+        let solved = &mut columns.data.0;
+        for j in 0..N {
+            // Row j of L left of the diagonal, negated: x_j += Σ_k (−L_jk) x_k.
+            let weights: [T; N] =
+                core::array::from_fn(|k| if k < j { -l[(j, k)] } else { T::zero() });
+            let (done, rest) = solved.split_at_mut(j);
+            let xj = &mut rest[0];
+            add_combination(xj, done, &weights[..j]);
+            let scale = inv_diag[j];
+            for x in xj.iter_mut() {
+                *x *= scale;
+            }
+        }
+    }
+    rows.tr_copy_from(columns);
+}
