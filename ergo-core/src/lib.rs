@@ -21,7 +21,7 @@
 //! | [`decide`] | the active-set QP, the hand-load QP, the ergonomic posture optimiser | vanderspaa2020 eq. 1, kim2021 eq. 9-15, 19 |
 //! | [`robot`] | LBR iiwa 14 kinematics and dynamics, Cartesian impedance, trajectories, retargeting, the push detector, the hand-over target, the task state machine | kim2019 eq. 8-10, Fig. 4; kim2021 §3.2 |
 //! | [`time`] | the caller's timestamps ([`time::Instant`]) and spans: time comes in as data | |
-//! | [`math`] | the scalar trait, Cholesky, triangular solves, least squares and the one-sided Jacobi SVD every layer shares | |
+//! | [`math`] | the scalar trait and what every layer shares: the Cholesky factorisation with its solves, least squares, the one-sided Jacobi SVD | |
 //!
 //! The crate root re-exports the types every layer uses: [`Error`], [`Input`],
 //! [`Real`], [`real`] and [`Side`].

@@ -684,7 +684,7 @@ impl Controller {
         let ext = self.joint_torque_of_wrench();
         let a = m + SMatrix::<f64, 7, 7>::identity() * (h * self.config.friction);
         let rhs = m * qd + (tau + ext - c) * h;
-        a.cholesky().map(|l| l.solve(&rhs))
+        ergo_core::math::Cholesky::new(&a).map(|c| c.solve(&rhs))
     }
 
     /// `Jᵀ w_ext` at the current joint angles.

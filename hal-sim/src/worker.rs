@@ -813,7 +813,7 @@ fn limited_step(
         let d_free = d.component_mul(&mask);
         let jw = SMatrix::<f64, 3, U>::from_fn(|r, c| j[(r, c)] * w_inv[c] * mask[c]);
         let a = jw * j.transpose() + Matrix3::identity() * (DAMPING * DAMPING);
-        let Some(chol) = a.cholesky() else {
+        let Some(chol) = ergo_core::math::Cholesky::new(&a) else {
             return SVector::zeros();
         };
         let rhs = e - j * (fixed + d_free);

@@ -6,7 +6,7 @@ use ergo_core::body::environment::Environment;
 use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture, Wrench};
 use ergo_core::body::model::{BodyModel, LinkId};
 use ergo_core::body::presets::{sagittal, whole_body};
-use ergo_core::math::linalg::RankSettings;
+use ergo_core::math::RankSettings;
 use ergo_core::observe::cop::{GroundReaction, Stance, cop};
 use ergo_core::observe::identification::{Selection, SescIdentification};
 use ergo_core::observe::kalman::{ComFilter, KalmanSettings};

@@ -1,7 +1,7 @@
 //! Invariants of the robot-side control kernels (proptest), and a closed-loop
 //! run of the impedance law on a simulated 7-joint arm.
 
-use ergo_core::math::linalg::cholesky;
+use ergo_core::math::Cholesky;
 use ergo_core::robot::contact_force::{PushDetector, PushSign, external_wrench};
 use ergo_core::robot::impedance::{
     Impedance, ImpedanceGains, ImpedanceInput, damping_matrix, double_diagonalisation,
@@ -47,7 +47,7 @@ proptest! {
         let (k, lambda) = (spd::<6>(&k, 0.1, 1000.0), spd::<6>(&l, 0.05, 5.0));
         let d = damping_matrix(&k, &lambda, zeta).expect("D");
         prop_assert!((d - d.transpose()).norm() <= 1e-9 * d.norm());
-        prop_assert!(cholesky(&d).is_some());
+        prop_assert!(Cholesky::new(&d).is_some());
     }
 
     #[test]

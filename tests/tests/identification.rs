@@ -3,7 +3,7 @@
 use ergo_core::Error;
 use ergo_core::body::kinematics::{Kinematics, Posture};
 use ergo_core::body::model::BodyModel;
-use ergo_core::math::linalg::RankSettings;
+use ergo_core::math::RankSettings;
 use ergo_core::observe::identification::{PoseRows, Selection, SescIdentification, select_poses};
 use ergo_core::observe::sesc::Sesc;
 use ergo_tests::subject;

@@ -289,7 +289,7 @@ proptest! {
             .expect("tool");
         let m = arm.mass_matrix(&q).expect("mass");
         prop_assert!((m - m.transpose()).amax() <= 1e-12 * m.amax());
-        prop_assert!(ergo_core::math::linalg::cholesky(&m).is_some());
+        prop_assert!(ergo_core::math::Cholesky::new(&m).is_some());
         // Kinetic energy ½ q̇ᵀ M q̇ is positive for any non-zero q̇.
         let qd = SVector::<f64, JOINTS>::from_fn(|i, _| (i as f64 + 1.0).sin());
         prop_assert!(qd.dot(&(m * qd)) > 0.0);

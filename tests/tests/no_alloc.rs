@@ -11,7 +11,7 @@ use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture, Wrench};
 use ergo_core::body::presets::whole_body;
 use ergo_core::decide::handload::{Contact, HandLoad2};
 use ergo_core::decide::qp::{QpSolver, Settings as QpSettings, Status as QpStatus};
-use ergo_core::math::linalg::RankSettings;
+use ergo_core::math::RankSettings;
 use ergo_core::observe::cop::{Stance, cop};
 use ergo_core::observe::identification::{Selection, SescIdentification, select_poses};
 use ergo_core::observe::kalman::{ComFilter, KalmanSettings};

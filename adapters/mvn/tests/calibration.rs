@@ -7,7 +7,7 @@ use ergo_core::body::Side;
 use ergo_core::body::anthropometry::{Anthropometry, Sex};
 use ergo_core::body::kinematics::{Kinematics, Posture};
 use ergo_core::body::presets::{sagittal, whole_body};
-use ergo_core::math::linalg::RankSettings;
+use ergo_core::math::RankSettings;
 use ergo_core::observe::identification::{Selection, SescIdentification};
 use ergo_core::observe::sesc::Sesc;
 use ergo_hal_sim::suit::{Character, Script, Suit, SuitConfig, scripts};

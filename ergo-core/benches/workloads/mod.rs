@@ -13,7 +13,7 @@ use ergo_core::body::Side;
 use ergo_core::body::environment::Environment;
 use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture, Wrench};
 use ergo_core::body::model::BodyModel;
-use ergo_core::math::linalg::RankSettings;
+use ergo_core::math::RankSettings;
 use ergo_core::observe::cop::Stance;
 use ergo_core::observe::identification::{Selection, SescIdentification};
 use ergo_core::observe::kalman::{ComFilter, KalmanSettings};

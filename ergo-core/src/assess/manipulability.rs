@@ -31,7 +31,7 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::Real;
 use crate::error::{Error, Input, finite_all};
-use crate::math::linalg::{LeftSvd, left_svd};
+use crate::math::{LeftSvd, left_svd};
 
 /// Cap on the Jacobi sweeps of the SVD (it converges in under 10 for 6×7).
 pub const MAX_SWEEPS: usize = 40;

@@ -53,7 +53,7 @@ use crate::Real;
 use crate::body::Side;
 use crate::body::kinematics::{Jacobian, Kinematics};
 use crate::error::{Error, Input, finite, finite_all, non_negative, positive};
-use crate::math::linalg::{LeastSquares, RankSettings, left_svd};
+use crate::math::{LeastSquares, RankSettings, left_svd};
 use crate::real;
 
 /// Number of muscles.

@@ -21,7 +21,7 @@
 //! ```
 //! use ergo_core::observe::identification::{Selection, SescIdentification};
 //! use ergo_core::body::kinematics::{Kinematics, Posture};
-//! use ergo_core::math::linalg::RankSettings;
+//! use ergo_core::math::RankSettings;
 //! use ergo_core::body::Side;
 //! use ergo_core::body::presets::sagittal;
 //! use ergo_core::observe::sesc::Sesc;
@@ -55,7 +55,7 @@ use crate::Real;
 use crate::body::kinematics::Kinematics;
 use crate::body::model::{BodyModel, LinkId};
 use crate::error::{Error, Input, finite_all};
-use crate::math::linalg::{LeastSquares, RankSettings, cholesky, forward_substitute};
+use crate::math::{Cholesky, LeastSquares, RankSettings};
 use crate::observe::sesc::Sesc;
 
 /// One identified component of Φ: a link and an axis of its frame (0, 1, 2 = x, y, z).
@@ -281,14 +281,14 @@ pub fn select_poses<T: Real, const P: usize>(
     let delta = if delta > T::zero() { delta } else { T::one() };
     let mut a = SMatrix::<T, P, P>::identity() * delta;
     for k in 0..chosen.len() {
-        let l = cholesky(&a).ok_or(Error::NotConverged)?;
+        let chol = Cholesky::new(&a).ok_or(Error::NotConverged)?;
         let mut best: Option<(usize, T)> = None;
         for (i, c) in candidates.iter().enumerate() {
             if chosen[..k].contains(&i) {
                 continue;
             }
-            let y0 = forward_substitute(&l, &c.rows[0]);
-            let y1 = forward_substitute(&l, &c.rows[1]);
+            let y0 = chol.forward(&c.rows[0]);
+            let y1 = chol.forward(&c.rows[1]);
             let (g00, g11, g01) = (y0.norm_squared(), y1.norm_squared(), y0.dot(&y1));
             let score = (T::one() + g00) * (T::one() + g11) - g01 * g01;
             if best.is_none_or(|(_, s)| score > s) {

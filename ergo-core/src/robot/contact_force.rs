@@ -40,7 +40,7 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use crate::error::{Error, Input, finite_all, non_negative, positive};
-use crate::robot::impedance::{cholesky_solve, spd_factor};
+use crate::math::Cholesky;
 use crate::{Real, real};
 
 /// Default push threshold (N), ergo's choice (see the module documentation).
@@ -66,8 +66,8 @@ pub fn external_wrench<T: Real, const N: usize>(
     }
     let lambda = non_negative(damping, Input::Control("wrench damping"))?;
     let a = j * j.transpose() + SMatrix::<T, 6, 6>::identity() * (lambda * lambda);
-    let l = spd_factor(&a).ok_or(Error::Singular(Input::Jacobian))?;
-    Ok(cholesky_solve(&l, &(j * tau_ext)))
+    let chol = Cholesky::nonsingular(&a).ok_or(Error::Singular(Input::Jacobian))?;
+    Ok(chol.solve(&(j * tau_ext)))
 }
 
 /// Which sign of the force along the axis counts as a push.

@@ -89,7 +89,8 @@ use nalgebra::{
 };
 
 use crate::error::{Error, Input, finite, finite_all, non_negative, positive};
-use crate::{Real, math::linalg, real};
+use crate::math::Cholesky;
+use crate::{Real, real};
 
 /// Number of joints of the LBR iiwa.
 pub const JOINTS: usize = 7;
@@ -395,8 +396,8 @@ impl<T: Real> Iiwa14<T> {
         let j = self.jacobian(q)?;
         let a = j * j.transpose()
             + SMatrix::<T, 6, 6>::identity() * (settings.damping * settings.damping);
-        let l = linalg::cholesky(&a).ok_or(Error::Singular(Input::Jacobian))?;
-        let solve = |b: &Vector6<T>| j.transpose() * cholesky_solve(&l, b);
+        let chol = Cholesky::new(&a).ok_or(Error::Singular(Input::Jacobian))?;
+        let solve = |b: &Vector6<T>| j.transpose() * chol.solve(b);
         let pull = (seed - q) * settings.null_gain;
         let dq = solve(e) + pull - solve(&(j * pull));
         let largest = dq.amax();
@@ -522,19 +523,6 @@ fn pose_error<T: Real>(target: &Isometry3<T>, current: &Isometry3<T>) -> Vector6
     let dp = target.translation.vector - current.translation.vector;
     let dr = (target.rotation * current.rotation.inverse()).scaled_axis();
     Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
-}
-
-/// Solves `L Lᵀ x = b` for the lower Cholesky factor `L`.
-fn cholesky_solve<T: Real>(l: &SMatrix<T, 6, 6>, b: &Vector6<T>) -> Vector6<T> {
-    let mut x = linalg::forward_substitute(l, b);
-    for i in (0..6).rev() {
-        let mut s = x[i];
-        for k in i + 1..6 {
-            s -= l[(k, i)] * x[k];
-        }
-        x[i] = s / l[(i, i)];
-    }
-    x
 }
 
 /// Settings of [`Iiwa14::inverse_kinematics`].

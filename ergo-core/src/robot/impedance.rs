@@ -59,16 +59,12 @@
 use nalgebra::{Isometry3, SMatrix, SVector};
 
 use crate::error::{Error, Input, finite_all, positive};
-use crate::math::linalg::{cholesky, forward_substitute, left_svd};
+use crate::math::{Cholesky, left_svd};
 use crate::{Real, real};
 
 /// Cap on the Jacobi sweeps of the symmetric eigenproblem in
 /// [`double_diagonalisation`] (a 7×7 converges in under 10).
 const MAX_SWEEPS: usize = 60;
-
-/// A Cholesky pivot `lᵢᵢ²` below `SINGULAR_PIVOT · ε · max aᵢᵢ` counts as a
-/// singular matrix (relative condition about `1/(100 ε)`).
-const SINGULAR_PIVOT: f64 = 100.0;
 
 /// Gains of the Cartesian impedance and of the null-space posture task.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -126,58 +122,10 @@ impl<T: Real> ImpedanceGains<T> {
     }
 }
 
-/// The Cholesky factor of a symmetric positive-definite matrix, or `None`
-/// if it is not positive definite to working precision (a pivot below
-/// [`SINGULAR_PIVOT`] · ε of the largest diagonal entry). Reads the lower
-/// triangle.
-pub(crate) fn spd_factor<T: Real, const P: usize>(
-    a: &SMatrix<T, P, P>,
-) -> Option<SMatrix<T, P, P>> {
-    let l = cholesky(a)?;
-    let scale = a.diagonal().max();
-    let floor = real::<T>(SINGULAR_PIVOT) * T::default_epsilon() * scale;
-    l.diagonal().iter().all(|&d| d * d > floor).then_some(l)
-}
-
-/// Solves `L Y = B` column by column for lower-triangular `L`.
-fn solve_lower<T: Real, const P: usize, const C: usize>(
-    l: &SMatrix<T, P, P>,
-    b: &SMatrix<T, P, C>,
-) -> SMatrix<T, P, C> {
-    let mut y = *b;
-    for c in 0..C {
-        let col = forward_substitute(l, &b.column(c).into_owned());
-        y.set_column(c, &col);
-    }
-    y
-}
-
-/// Solves `L Lᵀ x = b` given the Cholesky factor `L`.
-pub(crate) fn cholesky_solve<T: Real, const P: usize>(
-    l: &SMatrix<T, P, P>,
-    b: &SVector<T, P>,
-) -> SVector<T, P> {
-    let mut x = forward_substitute(l, b);
-    for i in (0..P).rev() {
-        let mut s = x[i];
-        for k in i + 1..P {
-            s -= l[(k, i)] * x[k];
-        }
-        x[i] = s / l[(i, i)];
-    }
-    x
-}
-
-/// `A⁻¹ = L⁻ᵀ L⁻¹` from the Cholesky factor of `A = L Lᵀ`.
-fn cholesky_inverse<T: Real, const P: usize>(l: &SMatrix<T, P, P>) -> SMatrix<T, P, P> {
-    let li = solve_lower(l, &SMatrix::<T, P, P>::identity());
-    li.transpose() * li
-}
-
 /// The Cartesian inertia of the end effector and the factor it came from.
 struct TaskInertia<T, const N: usize> {
     /// Cholesky factor of the joint mass matrix `M`.
-    mass_factor: SMatrix<T, N, N>,
+    mass_factor: Cholesky<T, N>,
     /// `Λ = (J M⁻¹ Jᵀ)⁻¹`.
     lambda: SMatrix<T, 6, 6>,
 }
@@ -188,14 +136,15 @@ fn task_inertia<T: Real, const N: usize>(
 ) -> Result<TaskInertia<T, N>, Error> {
     finite_all(j, Input::Jacobian)?;
     finite_all(m, Input::Control("mass matrix"))?;
-    let mass_factor = spd_factor(m).ok_or(Error::NotPositive(Input::Control("mass matrix")))?;
+    let mass_factor =
+        Cholesky::nonsingular(m).ok_or(Error::NotPositive(Input::Control("mass matrix")))?;
     // J M⁻¹ Jᵀ = Xᵀ X with X = L⁻¹ Jᵀ.
-    let x = solve_lower(&mass_factor, &j.transpose());
+    let x = mass_factor.forward(&j.transpose());
     let inverse_lambda = x.transpose() * x;
-    let l = spd_factor(&inverse_lambda).ok_or(Error::Singular(Input::Jacobian))?;
+    let l = Cholesky::nonsingular(&inverse_lambda).ok_or(Error::Singular(Input::Jacobian))?;
     Ok(TaskInertia {
         mass_factor,
-        lambda: cholesky_inverse(&l),
+        lambda: l.inverse(),
     })
 }
 
@@ -242,14 +191,14 @@ pub fn double_diagonalisation<T: Real, const D: usize>(
     finite_all(k, Input::Control("stiffness"))?;
     finite_all(lambda, Input::Control("inertia"))?;
     let k = (k + k.transpose()) * real::<T>(0.5);
-    spd_factor(&k).ok_or(Error::NotPositive(Input::Control("stiffness")))?;
-    let l = spd_factor(lambda).ok_or(Error::NotPositive(Input::Control("inertia")))?;
+    Cholesky::nonsingular(&k).ok_or(Error::NotPositive(Input::Control("stiffness")))?;
+    let l = Cholesky::nonsingular(lambda).ok_or(Error::NotPositive(Input::Control("inertia")))?;
     // A = L⁻¹ K L⁻ᵀ = L⁻¹ (L⁻¹ K)ᵀ, symmetrised against rounding.
-    let a = solve_lower(&l, &solve_lower(&l, &k).transpose());
+    let a = l.forward(&l.forward(&k).transpose());
     let a = (a + a.transpose()) * real::<T>(0.5);
     let svd = left_svd(&a, MAX_SWEEPS)?;
     Ok(DoubleDiagonalisation {
-        q: l * svd.u,
+        q: l.l() * svd.u,
         w: svd.sigma,
     })
 }
@@ -381,7 +330,7 @@ impl<T: Real, const N: usize> Impedance<T, N> {
         )?;
         let posture = self.null_stiffness * (input.q_null - input.q) - null_damping * input.qd;
         // N τ0 = τ0 − Jᵀ Λ J M⁻¹ τ0 (dynamically consistent, J̄ = M⁻¹ Jᵀ Λ).
-        let task = j * cholesky_solve(&inertia.mass_factor, &posture);
+        let task = j * inertia.mass_factor.solve(&posture);
         let null_torque = posture - j.transpose() * (inertia.lambda * task);
         Ok(ImpedanceOutput {
             torque: j.transpose() * wrench + null_torque,

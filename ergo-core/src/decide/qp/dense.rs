@@ -9,14 +9,14 @@ use crate::Real;
 /// by rows of `L`: `x_k` is final and is taken off every entry above it,
 /// `x_i −= L_ki x_k` for `i < k`. The updates of one step are independent,
 /// unlike the chain of dependent sums of the dot-product form.
-pub(super) fn take_off_above<T: Real, const N: usize>(
-    x: &mut SVector<T, N>,
-    l: &SMatrix<T, N, N>,
+pub(super) fn take_off_above<T: Real, const P: usize>(
+    x: &mut [T; P],
+    l: &SMatrix<T, P, P>,
     k: usize,
 ) {
     let xk = x[k];
     if xk != T::zero() {
-        for (xi, column) in x.as_mut_slice()[..k].iter_mut().zip(&l.data.0) {
+        for (xi, column) in x[..k].iter_mut().zip(&l.data.0) {
             *xi -= column[k] * xk;
         }
     }

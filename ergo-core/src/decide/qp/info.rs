@@ -60,7 +60,8 @@ pub enum Status {
     /// Optimal to the tolerances (after proximal iterations, the final primal
     /// residual is checked too).
     Solved,
-    /// No point satisfies the constraints; see [`QpSolver::infeasible_set`].
+    /// No point satisfies the constraints; see
+    /// [`QpSolver::infeasible_set`](super::QpSolver::infeasible_set).
     Infeasible,
     /// The iteration cap was reached.
     MaxIterations,
@@ -68,7 +69,8 @@ pub enum Status {
     MaxProximalIterations,
     /// A factorisation broke down (e.g. rounding made a pivot negative).
     NumericalError,
-    /// The last [`QpSolver::edit_rows`] or [`QpSolver::update_row_values`]
+    /// The last [`QpSolver::edit_rows`](super::QpSolver::edit_rows) or
+    /// [`QpSolver::update_row_values`](super::QpSolver::update_row_values)
     /// left a non-finite entry in `A`: there is no problem to solve until
     /// the rows are set again.
     InvalidData,

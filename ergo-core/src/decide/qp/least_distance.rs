@@ -5,46 +5,31 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::Real;
-use crate::math::linalg::cholesky;
+use crate::math::Cholesky;
 
-use super::dense::{add_combination, dot, take_off_above};
+use super::dense::{add_combination, dot};
 use super::pattern::{RowPattern, gather_dot};
 use super::{Constraint, QpSolver};
 
 impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
-    /// `v0 = R⁻ᵀ f`: `L v0 = f` by forward substitution (a scaling when `H`
-    /// is diagonal).
+    /// `v0 = R⁻ᵀ f`: `L v0 = f` by forward substitution
+    /// ([`Cholesky::forward`]; a scaling when `H` is diagonal).
     pub(super) fn shift_of(&self, f: &SVector<T, N>) -> SVector<T, N> {
-        let (l, inv) = (&self.chol, &self.chol_inv_diag);
         if self.diagonal {
-            return f.component_mul(inv);
+            f.component_mul(self.chol.inv_diag())
+        } else {
+            self.chol.forward(f)
         }
-        // Full fixed-length columns (their zeros above the diagonal change
-        // nothing), with the diagonal entry restored after each axpy.
-        let mut y = *f;
-        for k in 0..N {
-            let yk = y[k] * inv[k];
-            if yk != T::zero() {
-                y.axpy(-yk, &l.column(k), T::one());
-            }
-            y[k] = yk;
-        }
-        y
     }
 
-    /// `x = R⁻¹ u`: `Lᵀ x = u` by back substitution ([`take_off_above`]; a
-    /// scaling when `H` is diagonal).
+    /// `x = R⁻¹ u`: `Lᵀ x = u` by back substitution
+    /// ([`Cholesky::backward`]; a scaling when `H` is diagonal).
     pub(super) fn primal(&self, u: &SVector<T, N>) -> SVector<T, N> {
-        let (l, inv) = (&self.chol, &self.chol_inv_diag);
         if self.diagonal {
-            return u.component_mul(inv);
+            u.component_mul(self.chol.inv_diag())
+        } else {
+            self.chol.backward(u)
         }
-        let mut x = *u;
-        for k in (0..N).rev() {
-            x[k] *= inv[k];
-            take_off_above(&mut x, l, k);
-        }
-        x
     }
 
     /// `m_c · v0`: how far the change of variables moves constraint `c`.
@@ -92,41 +77,16 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     }
 }
 
-/// The lower Cholesky factor of `H` (see [`cholesky`]); for a diagonal `H`
-/// the square roots of its diagonal, with the same failure on a pivot that
-/// is not positive.
+/// The Cholesky factor of `H` ([`Cholesky::new`]), or of its diagonal
+/// ([`Cholesky::diagonal`]) when `H` is diagonal.
 pub(super) fn factor<T: Real, const N: usize>(
     h: &SMatrix<T, N, N>,
     diagonal: bool,
-) -> Option<SMatrix<T, N, N>> {
-    if !diagonal {
-        return cholesky(h);
-    }
-    let d = h.diagonal();
-    d.iter()
-        .all(|&x| x > T::zero() && x.is_finite())
-        .then(|| SMatrix::from_diagonal(&d.map(|x| x.sqrt())))
-}
-
-/// The inverse of a lower-triangular `L` with a non-zero diagonal, written
-/// into `inv`, by column forward substitution: axpys on contiguous columns
-/// that skip zeros.
-pub(super) fn lower_inverse<T: Real, const N: usize>(
-    l: &SMatrix<T, N, N>,
-    inv: &mut SMatrix<T, N, N>,
-) {
-    *inv = SMatrix::zeros();
-    for j in 0..N {
-        let mut b = inv.column_mut(j);
-        b[j] = T::one();
-        for k in j..N {
-            let yk = b[k] / l[(k, k)];
-            b[k] = yk;
-            if yk != T::zero() && k + 1 < N {
-                b.rows_range_mut(k + 1..)
-                    .axpy(-yk, &l.column(k).rows_range(k + 1..), T::one());
-            }
-        }
+) -> Option<Cholesky<T, N>> {
+    if diagonal {
+        Cholesky::diagonal(&h.diagonal())
+    } else {
+        Cholesky::new(h)
     }
 }
 
@@ -155,18 +115,18 @@ pub(super) fn pattern_rows<T: Real, const N: usize, const M: usize>(
 }
 
 /// `A R⁻¹ = A L⁻ᵀ` into `columns` and its transpose into `rows`, without
-/// forming the inverse (`inv_diag` holds `1 / L_kk`). For a diagonal `L` it
+/// forming the inverse (multiplying by the kept `1 / L_kk`). For a diagonal `L` it
 /// is `A` with column `k` scaled by `1 / L_kk`. Otherwise `X Lᵀ = A` is
 /// solved column by column, `x_j = (a_j − Σ_{k<j} L_jk x_k) / L_jj`, in
 /// place on a copy of `A`, four columns per pass ([`add_combination`]).
 pub(super) fn general_rows<T: Real, const N: usize, const M: usize>(
     a: &SMatrix<T, M, N>,
-    l: &SMatrix<T, N, N>,
-    inv_diag: &SVector<T, N>,
+    chol: &Cholesky<T, N>,
     diagonal: bool,
     columns: &mut SMatrix<T, M, N>,
     rows: &mut SMatrix<T, N, M>,
 ) {
+    let (l, inv_diag) = (chol.l(), chol.inv_diag());
     if diagonal {
         for (j, (column, source)) in columns.data.0.iter_mut().zip(&a.data.0).enumerate() {
             let scale = inv_diag[j];

@@ -108,6 +108,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::Real;
+use crate::math::Cholesky;
 
 mod active_set;
 mod dense;
@@ -147,10 +148,8 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     upper: SVector<T, N>,
     row_lower: SVector<T, M>,
     row_upper: SVector<T, M>,
-    /// `H (+ εI) = L Lᵀ`, `R = Lᵀ`: the lower Cholesky factor, and the
-    /// reciprocals of its diagonal (the substitutions multiply by them).
-    chol: SMatrix<T, N, N>,
-    chol_inv_diag: SVector<T, N>,
+    /// `H (+ εI) = L Lᵀ`, `R = Lᵀ`.
+    chol: Cholesky<T, N>,
     /// The rows of `M = [R⁻¹; A R⁻¹]` stored as columns, for contiguous
     /// access: `R⁻ᵀ = L⁻¹` (formed only when some bound on `x` is finite,
     /// see `bound_rows_ready`) and `(A R⁻¹)ᵀ`.
@@ -225,8 +224,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             upper: *upper,
             row_lower: *row_lower,
             row_upper: *row_upper,
-            chol: SMatrix::zeros(),
-            chol_inv_diag: SVector::zeros(),
+            chol: Cholesky::identity(),
             bound_rows: SMatrix::zeros(),
             general_rows: SMatrix::zeros(),
             general_columns: SMatrix::zeros(),

@@ -6,7 +6,7 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::{Real, real};
 
-use super::least_distance::{factor, general_rows, lower_inverse, pattern_rows};
+use super::least_distance::{factor, general_rows, pattern_rows};
 use super::{Info, QpData, QpError, QpSolver};
 
 impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
@@ -46,9 +46,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     fn refresh_bound_rows(&mut self) {
         if self.bounded && !self.bound_rows_ready {
             if self.diagonal {
-                self.bound_rows = SMatrix::from_diagonal(&self.chol_inv_diag);
+                self.bound_rows = SMatrix::from_diagonal(self.chol.inv_diag());
             } else {
-                lower_inverse(&self.chol, &mut self.bound_rows);
+                self.bound_rows = self.chol.lower_inverse();
             }
             self.bound_rows_ready = true;
         }
@@ -81,11 +81,10 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         let diag = (0..N).fold(T::zero(), |m, i| m.max(sym[(i, i)].abs()));
         // Positive definite "enough": every Cholesky pivot above the pivot
         // tolerance times the largest diagonal entry; otherwise proximal.
-        let definite = factor(&sym, diagonal).filter(|l| {
-            (0..N).all(|i| l[(i, i)] * l[(i, i)] > self.settings.pivot_tolerance * diag)
-        });
+        let definite =
+            factor(&sym, diagonal).filter(|c| c.pivots_above(self.settings.pivot_tolerance * diag));
         let (chol, eps) = match definite {
-            Some(l) => (l, T::zero()),
+            Some(c) => (c, T::zero()),
             None => {
                 let eps = self.settings.proximal_weight * diag.max(T::one());
                 let shifted = sym + SMatrix::<T, N, N>::identity() * eps;
@@ -96,7 +95,6 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.eps = eps;
         self.diagonal = diagonal;
         self.chol = chol;
-        self.chol_inv_diag = chol.diagonal().map(|d| T::one() / d);
         self.bound_rows_ready = false;
         self.refresh_bound_rows();
         self.set_rows(a);
@@ -121,9 +119,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     ///
     /// An edit that leaves a non-finite entry is refused, naming the entry;
     /// as the previous `A` is gone, [`QpSolver::solve`] then answers
-    /// [`Status::InvalidData`] until the rows are set again. An edit that
+    /// [`Status::InvalidData`](super::Status::InvalidData) until the rows are set again. An edit that
     /// keeps `A`'s non-zeros within their pattern keeps the pattern (see
-    /// [`Settings::sparse_rows`]) and rewrites only those entries of `M`.
+    /// [`Settings::sparse_rows`](super::Settings::sparse_rows)) and rewrites only those entries of `M`.
     ///
     /// ```
     /// use ergo_core::decide::qp::{QpSolver, Settings, Status};
@@ -157,7 +155,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         if self.sparse {
             let (inside, finite) = pattern_rows(
                 &self.a,
-                &self.chol_inv_diag,
+                self.chol.inv_diag(),
                 &self.pattern,
                 &mut self.general_rows,
             );
@@ -189,7 +187,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// is kept.
     ///
     /// A non-finite value is refused, naming its entry; as `A` is then
-    /// partly written, [`QpSolver::solve`] answers [`Status::InvalidData`]
+    /// partly written, [`QpSolver::solve`] answers [`Status::InvalidData`](super::Status::InvalidData)
     /// until the rows are set again.
     ///
     /// ```
@@ -228,7 +226,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         if !self.sparse || self.rows_refused {
             return self.edit_rows(|a| *a = SMatrix::from_fn(&mut value));
         }
-        let inv_diag = &self.chol_inv_diag;
+        let inv_diag = self.chol.inv_diag();
         for (i, row) in self.general_rows.data.0.iter_mut().enumerate() {
             for &k in self.pattern.row(i) {
                 let k = usize::from(k);
@@ -272,7 +270,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             self.general_rows = SMatrix::zeros();
             pattern_rows(
                 &self.a,
-                &self.chol_inv_diag,
+                self.chol.inv_diag(),
                 &self.pattern,
                 &mut self.general_rows,
             );
@@ -280,7 +278,6 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             general_rows(
                 &self.a,
                 &self.chol,
-                &self.chol_inv_diag,
                 self.diagonal,
                 &mut self.general_columns,
                 &mut self.general_rows,

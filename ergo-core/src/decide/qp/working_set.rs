@@ -146,7 +146,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             x[i] = y[i] * self.d_inv[i];
         }
         for k in (1..n).rev() {
-            take_off_above(&mut x, &self.l, k);
+            take_off_above(&mut x.data.0[0], &self.l, k);
         }
         x
     }
