@@ -32,8 +32,37 @@
 //! gravity along −z ([`body::environment::Environment`]). Generalised velocities
 //! are `[ẋ0, ω0, q̇]` with the base velocities in world axes.
 //!
-//! Bad input never panics: constructors and kernels return an [`Error`]
-//! naming the offending [`Input`]. Iterative routines have explicit caps.
+//! # Errors and statuses
+//!
+//! One rule for every outcome, in every layer:
+//!
+//! - **Bad input is an `Err` naming the input.** NaN or infinity, a
+//!   negative mass, a wrong size, an out-of-range setting: constructors,
+//!   data updates and kernels return an [`Error`] naming the offending
+//!   [`Input`] (the QP's [`QpError`](decide::qp::QpError) names the entry
+//!   of `H`, `f`, `A` or the bounds, the hand load's
+//!   [`HandLoadError`](decide::handload::HandLoadError) the contact).
+//!   Nothing panics on bad input.
+//! - **A solver's result is a status, never an `Err`.** Infeasible, not
+//!   converged, budget spent: a solver that accepted its data always
+//!   answers with a `#[must_use]` status and its statistics —
+//!   [`QpSolver::solve`](decide::qp::QpSolver::solve) a
+//!   [`Status`](decide::qp::Status) with an [`Info`](decide::qp::Info),
+//!   [`HandLoad::solve`](decide::handload::HandLoad::solve) a
+//!   [`HandLoadSolution`](decide::handload::HandLoadSolution), the inverse
+//!   kinematics an [`IkStatus`](robot::iiwa::IkStatus), the posture
+//!   optimiser a [`Status`](decide::optimal_posture::Status) in its
+//!   solution.
+//! - **`Solved` is a certificate.** It is returned only after the result was
+//!   checked against the stated tolerances, and what it vouches for is
+//!   finite; under any other status the output is not to be used (the hand
+//!   load then gives no forces at all).
+//! - **Every iteration has a cap**, the decompositions' included, so every
+//!   call ends. A Jacobi SVD inside a direct kernel (manipulability, the
+//!   double diagonalisation of the damping design, least squares) that
+//!   spends its sweeps is an [`Error::NotConverged`]: for finite input it
+//!   converges in a few sweeps, so the cap guards against a numerical
+//!   breakdown, not an outcome to plan for.
 //!
 //! # Example: the overloading torques of a hand-held tool
 //!

@@ -164,13 +164,13 @@ fn observation_kernels_do_not_allocate() {
             &contacts,
         )
         .expect("hand load");
-        let _ = load.solve().expect("balanced");
+        let _ = load.solve().forces.expect("balanced");
         let pose = nalgebra::Isometry3::identity();
         load.update(&pose, &Vector3::zeros(), 6.0, 9.81, &contacts)
             .expect("hand load");
-        let _ = load.solve().expect("balanced");
+        let _ = load.solve().forces.expect("balanced");
         load.reset();
-        let _ = load.solve().expect("balanced");
+        let _ = load.solve().forces.expect("balanced");
         // And the f32 path.
         let kin = Kinematics::compute(&sag, &Posture::zero()).expect("kin");
         kin.hand_jacobian(Side::Right, &mut Jacobian::zeros())

@@ -1,8 +1,10 @@
 //! Bad QP data is refused with the offending entry named; arbitrary data
-//! never panics and always ends in a status.
+//! never panics and always ends in a status. The same for the hand load:
+//! bad contacts or object data are an error naming them, a solve a status.
 
+use ergo_core::decide::handload::{Contact, HandLoad, HandLoad2, HandLoadError, HandLoadSolution};
 use ergo_core::decide::qp::{QpData, QpError, QpSolver, Settings, Status};
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Isometry3, SMatrix, SVector, Vector3};
 use proptest::prelude::*;
 
 type Qp = QpSolver<f64, 3, 2>;
@@ -145,6 +147,62 @@ fn edited_rows_solve_as_given_rows_and_a_bad_edit_blocks_solving() {
     edited.update_rows(&moved.a).expect("rows");
     assert_eq!(edited.solve(), Status::Solved);
     assert_eq!(given.solution(), edited.solution());
+}
+
+/// A box squeezed between two hands at y = ±0.15 m.
+fn squeeze() -> [Contact<f64>; 2] {
+    let hand = |y: f64| {
+        Contact::human(
+            Vector3::new(0.0, y, 0.0),
+            Vector3::new(0.0, -y.signum(), 0.0),
+        )
+    };
+    [hand(0.15), hand(-0.15)]
+}
+
+#[test]
+fn hand_load_names_bad_data_and_keeps_the_previous_problem() {
+    let pose = Isometry3::identity();
+    let com = Vector3::zeros();
+    let new = |mass: f64, com: &Vector3<f64>, contacts: &[Contact<f64>; 2]| {
+        HandLoad2::new(&pose, com, mass, 9.81, contacts).err()
+    };
+    let good = squeeze();
+    assert_eq!(new(5.0, &com, &good), None);
+    let mut bad = good;
+    bad[1].normal = Vector3::zeros();
+    assert_eq!(new(5.0, &com, &bad), Some(HandLoadError::BadContact(1)));
+    bad[1].normal.x = f64::NAN;
+    assert_eq!(new(5.0, &com, &bad), Some(HandLoadError::BadContact(1)));
+    let mut bad = good;
+    bad[0].friction = -0.1;
+    assert_eq!(new(5.0, &com, &bad), Some(HandLoadError::BadContact(0)));
+    assert_eq!(new(0.0, &com, &good), Some(HandLoadError::BadObject));
+    assert_eq!(
+        new(5.0, &Vector3::new(0.0, f64::INFINITY, 0.0), &good),
+        Some(HandLoadError::BadObject)
+    );
+    let wrong = HandLoad::<f64, 2, 6, 13>::new(&pose, &com, 5.0, 9.81, &good).err();
+    assert_eq!(wrong, Some(HandLoadError::Size));
+    // A refused update keeps the problem: the next solve is the old one's.
+    let mut load = HandLoad2::new(&pose, &com, 5.0, 9.81, &good).expect("hand load");
+    let before = load.solve();
+    assert_eq!(before.status, Status::Solved);
+    assert_eq!(
+        load.update(&pose, &com, -1.0, 9.81, &good),
+        Err(HandLoadError::BadObject)
+    );
+    let after = load.solve();
+    assert_eq!(after.status, Status::Solved);
+    let lift = |s: &HandLoadSolution<f64, 2>| {
+        s.forces
+            .expect("balanced")
+            .iter()
+            .map(|f| f.force.z)
+            .sum::<f64>()
+    };
+    assert!((lift(&before) - 5.0 * 9.81).abs() < 1e-9);
+    assert!((lift(&after) - 5.0 * 9.81).abs() < 1e-9);
 }
 
 fn float() -> impl Strategy<Value = f64> {

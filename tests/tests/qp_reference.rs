@@ -2,7 +2,7 @@
 //! written by `tests/refgen/qp_ref.py`): random problems and the hand-load
 //! QP of vanderspaa2020 eq. 1; plus warm starts and infeasibility.
 
-use ergo_core::decide::handload::{Contact, ContactForce, HandLoad, HandLoad4, HandLoadError};
+use ergo_core::decide::handload::{Contact, ContactForce, HandLoad, HandLoad4};
 use ergo_core::decide::qp::{Constraint, QpSolver, Settings, Status};
 use ergo_tests::oracle::load;
 use ergo_tests::random_qp::{Rng, generate};
@@ -128,13 +128,13 @@ fn check_case<const K: usize, const N: usize, const M: usize>(case: &HandLoadCas
         )
         .expect("problem")
     };
-    let forces = build(case.mass).solve().expect("balanced");
+    let forces = build(case.mass).solve().forces.expect("balanced");
     check_forces(&forces, case);
     let total = forces.iter().fold(Vector3::zeros(), |s, f| s + f.force);
     assert!((total - Vector3::z() * case.mass * case.gravity).norm() < 1e-9);
     // The same problem rebuilt in place over a solved lighter one, warm.
     let mut q = build(0.5 * case.mass);
-    q.solve().expect("balanced");
+    q.solve().forces.expect("balanced");
     q.update(
         &pose(case),
         &Vector3::from(case.com),
@@ -143,11 +143,11 @@ fn check_case<const K: usize, const N: usize, const M: usize>(case: &HandLoadCas
         &contacts::<K>(case),
     )
     .expect("problem");
-    let forces = q.solve().expect("balanced");
+    let forces = q.solve().forces.expect("balanced");
     check_forces(&forces, case);
     // And cold in the same workspace.
     q.reset();
-    let forces = q.solve().expect("balanced");
+    let forces = q.solve().forces.expect("balanced");
     check_forces(&forces, case);
 }
 
@@ -172,7 +172,10 @@ fn hand_load_matches_daqp_and_quadprog() {
         &contacts::<4>(top),
     )
     .expect("problem");
-    assert_eq!(p.solve().err(), Some(HandLoadError::NoBalance));
+    let solution = p.solve();
+    assert_eq!(solution.status, Status::Infeasible);
+    assert_eq!(solution.forces, None);
+    assert_eq!(solution.info.status, Status::Infeasible);
 }
 
 #[test]

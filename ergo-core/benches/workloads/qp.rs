@@ -95,7 +95,7 @@ pub fn hand_load_4<T: Real>() -> T {
     let four = [c[0], c[1], c[2], c[3]];
     let mut p =
         HandLoad4::new(&pose(), &Vector3::zeros(), real(10.0), real(9.81), &four).expect("problem");
-    p.solve().expect("balanced")[0].normal
+    p.solve().forces.expect("balanced")[0].normal
 }
 
 /// The 8-contact problem of a box of `mass` kg.
@@ -112,14 +112,14 @@ fn hand_load_8_of<T: Real>(mass: f64) -> HandLoad8<T> {
 
 /// The same at 8 contacts.
 pub fn hand_load_8<T: Real>() -> T {
-    hand_load_8_of::<T>(10.0).solve().expect("balanced")[0].normal
+    hand_load_8_of::<T>(10.0).solve().forces.expect("balanced")[0].normal
 }
 
 /// The 8-contact hand load built once, for a 5 kg box (the workspace that
 /// [`hand_load_8_update`] rebuilds in place).
 pub fn hand_load_8_workspace<T: Real>() -> HandLoad8<T> {
     let mut p = hand_load_8_of(5.0);
-    p.solve().expect("balanced");
+    p.solve().forces.expect("balanced");
     p
 }
 
@@ -141,5 +141,5 @@ pub fn hand_load_8_update<T: Real>(p: &mut HandLoad8<T>) -> T {
         &contacts::<T>(),
     )
     .expect("problem");
-    p.solve().expect("balanced")[0].normal
+    p.solve().forces.expect("balanced")[0].normal
 }

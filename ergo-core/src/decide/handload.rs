@@ -24,11 +24,19 @@
 //! 137.3 N (robot), μ = 1.1, a 10 kg box. The problem goes to
 //! [`crate::decide::qp::QpSolver`] with `N = 3K` variables and `M = 6 + 4K` rows for
 //! `K` contacts (aliases [`HandLoad2`], [`HandLoad4`], [`HandLoad8`]).
+//!
+//! Outcomes follow the crate's rule (see the crate docs): bad contacts or
+//! object data are a [`HandLoadError`] from [`HandLoad::new`] or
+//! [`HandLoad::update`]; [`HandLoad::solve`] always answers a
+//! [`HandLoadSolution`], whose QP [`Status`] says whether a distribution
+//! was found (`Infeasible`: none within the limits balances the object).
+
+use core::fmt;
 
 use nalgebra::{Isometry3, SMatrix, SVector, Vector3};
 
 use crate::Real;
-use crate::decide::qp::{QpError, QpSolver, Settings, Status};
+use crate::decide::qp::{Info, QpError, QpSolver, Settings, Status};
 use crate::real;
 
 /// One contact of a hand on the object, in the object's frame.
@@ -78,22 +86,48 @@ pub struct ContactForce<T> {
     pub force: Vector3<T>,
 }
 
-/// Why no force distribution was found.
+/// Why the hand-load problem refused its data.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum HandLoadError {
     /// The sizes do not fit `N = 3K`, `M = 6 + 4K`.
     Size,
-    /// Bad data (a non-finite point or normal, a zero normal, a negative
-    /// limit or friction, a non-positive mass).
+    /// Bad data of contact `i` (a non-finite point or normal, a zero
+    /// normal, a negative limit or friction).
     BadContact(usize),
-    /// Bad object data.
+    /// Bad object data (a non-positive or non-finite mass or gravity, a
+    /// non-finite centre of mass).
     BadObject,
     /// The QP refused its data.
     Qp(QpError),
-    /// No distribution within the limits balances the object.
-    NoBalance,
-    /// The solver stopped without an answer.
-    Solver(Status),
+}
+
+impl fmt::Display for HandLoadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            HandLoadError::Size => f.write_str("sizes do not fit N = 3K, M = 6 + 4K"),
+            HandLoadError::BadContact(i) => write!(f, "contact {i} is invalid"),
+            HandLoadError::BadObject => f.write_str("object mass, gravity or CoM is invalid"),
+            HandLoadError::Qp(e) => write!(f, "QP: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for HandLoadError {}
+
+/// The outcome of [`HandLoad::solve`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[must_use = "the status says whether the object is balanced"]
+pub struct HandLoadSolution<T, const K: usize> {
+    /// How the QP ended: [`Status::Solved`] (the forces balance the object
+    /// within the limits, to the QP's tolerances), [`Status::Infeasible`]
+    /// (no distribution within the limits balances it), or a stop of the
+    /// solver ([`Status::MaxIterations`], [`Status::NumericalError`], …).
+    pub status: Status,
+    /// The force of every contact, when `status` is [`Status::Solved`].
+    pub forces: Option<[ContactForce<T>; K]>,
+    /// The QP's iterations, residuals and objective.
+    pub info: Info<T>,
 }
 
 /// The hand-load problem for `K` contacts, `N = 3K`, `M = 6 + 4K`.
@@ -157,9 +191,9 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> HandLoad<T, K, N, 
     /// let contacts = [hand(0.15), hand(-0.15)];
     /// let pose = Isometry3::identity();
     /// let mut load = HandLoad2::new(&pose, &Vector3::zeros(), 5.0, 9.81, &contacts)?;
-    /// load.solve()?;
+    /// let _ = load.solve();
     /// load.update(&pose, &Vector3::zeros(), 6.0, 9.81, &contacts)?;
-    /// let forces = load.solve()?;
+    /// let forces = load.solve().forces.expect("balanced");
     /// let total = forces[0].force + forces[1].force;
     /// assert!((total.z - 6.0 * 9.81).abs() < 1e-9);
     /// # Ok::<(), ergo_core::decide::handload::HandLoadError>(())
@@ -197,15 +231,21 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> HandLoad<T, K, N, 
         self.solver.reset();
     }
 
-    /// Solves for the forces of every contact.
-    pub fn solve(&mut self) -> Result<[ContactForce<T>; K], HandLoadError> {
-        match self.solver.solve() {
-            Status::Solved => {}
-            Status::Infeasible => return Err(HandLoadError::NoBalance),
-            other => return Err(HandLoadError::Solver(other)),
+    /// Solves for the forces of every contact: always a status, never an
+    /// error (the data were checked when they were set).
+    pub fn solve(&mut self) -> HandLoadSolution<T, K> {
+        let status = self.solver.solve();
+        HandLoadSolution {
+            status,
+            forces: (status == Status::Solved).then(|| self.forces()),
+            info: *self.solver.info(),
         }
+    }
+
+    /// The contact forces of the QP's solution.
+    fn forces(&self) -> [ContactForce<T>; K] {
         let x = self.solver.solution();
-        Ok(core::array::from_fn(|i| {
+        core::array::from_fn(|i| {
             let (n, t1, t2) = (x[3 * i], x[3 * i + 1], x[3 * i + 2]);
             let [bn, b1, b2] = self.bases[i];
             ContactForce {
@@ -213,7 +253,7 @@ impl<T: Real, const K: usize, const N: usize, const M: usize> HandLoad<T, K, N, 
                 tangential: [t1, t2],
                 force: bn * n + b1 * t1 + b2 * t2,
             }
-        }))
+        })
     }
 
     /// The underlying QP (its info, working set, …).

@@ -259,6 +259,10 @@ fn set<T: Real, const N: usize>(sesc: &mut Sesc<T, N>, comp: &Component, value: 
 /// increases `log det A`, i.e. maximises `det(I₂ + Wᵢ A⁻¹ Wᵢᵀ)`, and then
 /// `A += Wᵢᵀ Wᵢ`. Writes the candidate indices into `chosen` in the order
 /// picked. Cost O(k · (P³ + c P²)) for k picks from c candidates.
+///
+/// Errors: more picks than candidates → [`Error::Capacity`]; a non-finite
+/// row, or rows so large that `A` overflows (`A` is positive definite
+/// otherwise) → [`Error::NotFinite`]`(Input::SescParameters)`.
 pub fn select_poses<T: Real, const P: usize>(
     candidates: &[PoseRows<T, P>],
     chosen: &mut [usize],
@@ -281,7 +285,7 @@ pub fn select_poses<T: Real, const P: usize>(
     let delta = if delta > T::zero() { delta } else { T::one() };
     let mut a = SMatrix::<T, P, P>::identity() * delta;
     for k in 0..chosen.len() {
-        let chol = Cholesky::new(&a).ok_or(Error::NotConverged)?;
+        let chol = Cholesky::new(&a).ok_or(Error::NotFinite(Input::SescParameters))?;
         let mut best: Option<(usize, T)> = None;
         for (i, c) in candidates.iter().enumerate() {
             if chosen[..k].contains(&i) {

@@ -585,6 +585,7 @@ impl<T: Real> IkSettings<T> {
 
 /// How [`Iiwa14::inverse_kinematics`] ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[must_use]
 pub enum IkStatus {
     /// Both errors are within tolerance.
     Converged,

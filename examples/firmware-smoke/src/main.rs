@@ -25,6 +25,7 @@ use ergo_core::body::environment::Environment;
 use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture};
 use ergo_core::body::presets::{arm, sagittal};
 use ergo_core::decide::handload::{Contact, HandLoad4};
+use ergo_core::decide::qp::Status;
 use ergo_core::decide::optimal_posture::{
     ArmCapacity, CapacityTerm, Optimizer, PartBox, Problem, Settings, Start, TorqueLimits,
 };
@@ -96,9 +97,10 @@ fn arm_capacity() -> Result<(f32, f32, f32, f32), ergo_core::Error> {
 }
 
 /// The hand-load QP (vanderspaa2020 eq. 1) of a 10 kg box held by two
-/// human and two robot hands, solved by the active-set QP: returns the total
-/// vertical force, which must equal the weight.
-fn hand_load() -> Result<f32, ergo_core::decide::handload::HandLoadError> {
+/// human and two robot hands, solved by the active-set QP: returns the QP's
+/// status and, when solved, the total vertical force, which must equal the
+/// weight.
+fn hand_load() -> Result<(Status, Option<f32>), ergo_core::decide::handload::HandLoadError> {
     let side = |p: [f32; 3], n: [f32; 3], robot: bool| {
         let (p, n) = (Vector3::from(p), Vector3::from(n));
         if robot {
@@ -120,8 +122,9 @@ fn hand_load() -> Result<f32, ergo_core::decide::handload::HandLoadError> {
         9.81,
         &contacts,
     )?;
-    let forces = qp.solve()?;
-    Ok(forces.iter().map(|f| f.force.z).sum())
+    let solution = qp.solve();
+    let lift = solution.forces.map(|f| f.iter().map(|f| f.force.z).sum());
+    Ok((solution.status, lift))
 }
 
 /// The sagittal posture optimisation of the host's tests and benches
@@ -217,12 +220,16 @@ fn main() -> ! {
         }
     };
     let balanced = match core::hint::black_box(hand_load()) {
-        Ok(fz) => {
+        Ok((_, Some(fz))) => {
             hprintln!("hand load: hands lift {} N of 98.1 N", fz);
             (fz - 98.1).abs() < 1e-2
         }
+        Ok((status, None)) => {
+            hprintln!("hand load: no distribution ({:?})", status);
+            false
+        }
         Err(e) => {
-            hprintln!("hand load failed: {:?}", e);
+            hprintln!("hand load failed: {}", e);
             false
         }
     };

@@ -330,7 +330,7 @@ fn warm(steps: usize) -> (Vec<Row>, f64, Vec<Vec<f64>>, Dense) {
         .map(|_| p.f + SVector::<f64, N>::from_fn(|_, _| DRIFT * rng.normal()))
         .collect();
     let mut ws = Box::new(QpSolver::new(&p.h, &p.f, &-inf, &inf, &p.a, &bl, &p.bu, Settings::default()).expect("ergo"));
-    ws.solve();
+    let _ = ws.solve();
     let mut ergo = Row { case: "warm f drift".into(), solver: "ergo f64", times: vec![], iterations: vec![], error: 0.0, failures: 0, within: 0 };
     let set = |ws: &QpSolver<f64, N, M>| {
         let mut s: Vec<String> = ws.multipliers().map(|m| format!("{:?}", m.0)).collect();
@@ -475,7 +475,7 @@ fn hand_load_case<const K: usize, const N: usize, const M: usize>(
 ) -> (Vec<Row>, Dense) {
     let build = |mass: f64| HandLoad::<f64, K, N, M>::new(pose, &Vector3::zeros(), mass, 9.81, contacts).expect("problem");
     let mut first = build(10.0);
-    first.solve().expect("balanced");
+    first.solve().forces.expect("balanced");
     let d = Dense::from_ergo(first.solver());
     let reference: Vec<f64> = first.solver().solution().iter().copied().collect();
     let solution = |x: &SVector<f64, N>| x.iter().copied().collect::<Vec<_>>();
@@ -483,7 +483,7 @@ fn hand_load_case<const K: usize, const N: usize, const M: usize>(
         ("ergo f64 HandLoad (built each time: new, solve)", Box::new(move || {
             let t = Instant::now();
             let mut p = build(10.0);
-            let ok = p.solve().is_ok();
+            let ok = p.solve().status == Status::Solved;
             let time = micros(t);
             (time, p.solver().info().iterations, if ok { Ok(Some(solution(p.solver().solution()))) } else { Err(()) })
         })),
@@ -533,7 +533,7 @@ fn hand_load_in_place<'a, const K: usize, const N: usize, const M: usize>(
         if !warm {
             p.reset();
         }
-        let ok = p.update(pose, &Vector3::zeros(), mass, 9.81, contacts).is_ok() && p.solve().is_ok();
+        let ok = p.update(pose, &Vector3::zeros(), mass, 9.81, contacts).is_ok() && p.solve().status == Status::Solved;
         let time = micros(t);
         let x = (mass == 10.0).then(|| p.solver().solution().iter().copied().collect());
         (time, p.solver().info().iterations, if ok { Ok(x) } else { Err(()) })

@@ -53,6 +53,7 @@ impl core::error::Error for QpError {}
 /// How a solve ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 #[repr(u8)]
+#[must_use]
 pub enum Status {
     /// Not solved yet.
     #[default]

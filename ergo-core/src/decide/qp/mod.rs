@@ -330,6 +330,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// Solves the problem, warm-starting from the previous working set. A
     /// warm start that breaks down numerically (a working set left
     /// ill-conditioned by new data) is retried once from an empty one.
+    #[must_use = "the status says whether the solution is valid"]
     pub fn solve(&mut self) -> Status {
         if self.rows_refused {
             self.info = Info {
