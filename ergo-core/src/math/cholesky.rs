@@ -75,7 +75,7 @@ impl<T: Real, const P: usize> Cholesky<T, P> {
         }
         // The same reciprocals again: kept in the loop, they cost more
         // than they save (they stop its unrolling).
-        let inv_diag = SVector::from_fn(|i, _| T::one() / l[(i, i)]);
+        let inv_diag = l.diagonal().map(|d| T::one() / d);
         Some(Self { l, inv_diag })
     }
 
