@@ -26,6 +26,7 @@ use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture};
 use ergo_core::body::presets::{arm, sagittal};
 use ergo_core::decide::handload::{Contact, HandLoad4};
 use ergo_core::decide::optimal_posture::{Optimizer, SagittalWorkstation, Settings, Start};
+use ergo_core::decide::qp::Status;
 use ergo_core::observe::cop::{Stance, cop};
 use ergo_core::observe::kalman::{ComFilter, KalmanSettings};
 use ergo_core::observe::load::{HandLoads, Tool};
@@ -94,9 +95,10 @@ fn arm_capacity() -> Result<(f32, f32, f32, f32), ergo_core::Error> {
 }
 
 /// The hand-load QP (vanderspaa2020 eq. 1) of a 10 kg box held by two
-/// human and two robot hands, solved by the active-set QP: returns the total
-/// vertical force, which must equal the weight.
-fn hand_load() -> Result<f32, ergo_core::decide::handload::HandLoadError> {
+/// human and two robot hands, solved by the active-set QP: returns the QP's
+/// status and, when solved, the total vertical force, which must equal the
+/// weight.
+fn hand_load() -> Result<(Status, Option<f32>), ergo_core::decide::handload::HandLoadError> {
     let side = |p: [f32; 3], n: [f32; 3], robot: bool| {
         let (p, n) = (Vector3::from(p), Vector3::from(n));
         if robot {
@@ -118,8 +120,9 @@ fn hand_load() -> Result<f32, ergo_core::decide::handload::HandLoadError> {
         9.81,
         &contacts,
     )?;
-    let forces = qp.solve()?;
-    Ok(forces.iter().map(|f| f.force.z).sum())
+    let solution = qp.solve();
+    let lift = solution.forces.map(|f| f.iter().map(|f| f.force.z).sum());
+    Ok((solution.status, lift))
 }
 
 /// The sagittal posture optimisation of the host's tests and benches
@@ -179,12 +182,16 @@ fn main() -> ! {
         }
     };
     let balanced = match core::hint::black_box(hand_load()) {
-        Ok(fz) => {
+        Ok((_, Some(fz))) => {
             hprintln!("hand load: hands lift {} N of 98.1 N", fz);
             (fz - 98.1).abs() < 1e-2
         }
+        Ok((status, None)) => {
+            hprintln!("hand load: no distribution ({:?})", status);
+            false
+        }
         Err(e) => {
-            hprintln!("hand load failed: {:?}", e);
+            hprintln!("hand load failed: {}", e);
             false
         }
     };
