@@ -1,30 +1,54 @@
 //! The closed-loop co-manipulation program (kim2019 with kim2021 §3): tool
 //! detected → part picked → optimised hand-over → hand change → worker
-//! moves → push → part returned, in real time on the simulated cell. It
-//! prints the state transitions, the overloading torque per joint in the
-//! initial and the optimised configuration, the manipulability capacity
-//! reached, the controller's cost per cycle and the link statistics, and
-//! writes an SVG figure like kim2019 Fig. 8.
-//!
-//! `cargo run --release -p ergo-examples --bin workstation [-- --subjects N] [--svg PATH]`
+//! moves → push → part returned, on the simulated cell, in real time over
+//! real UDP or (`--virtual-time`) as fast as the machine allows. It prints
+//! the state transitions, the overloading torque per joint in the initial
+//! and the optimised configuration, the manipulability capacity reached,
+//! the cell's cost per cycle and the link statistics, and writes an SVG
+//! figure like kim2019 Fig. 8.
 
-use ergo_examples::cell::{Outcome, run};
+use std::path::PathBuf;
+
+use ergo_cell::record;
+use ergo_examples::outcome::Outcome;
 use ergo_examples::report::{self, JOINTS, decrease, first_handover};
 use ergo_examples::scenario::Scenario;
+use ergo_examples::{real_time, virtual_time};
+
+const HELP: &str = "\
+workstation: the closed-loop co-manipulation cell of kim2019 with the posture optimisation of
+kim2021, on hal-sim's simulated KUKA LBR (FRI 2.7), Xsens suit (MVN) and SoftHand (CANopen).
+
+usage: workstation [--virtual-time] [--subjects N] [--svg PATH] [--record PATH]
+
+  --virtual-time  step the simulators in virtual time (no threads, no sockets, no sleeps):
+                  deterministic, as fast as the machine allows; default: real time over UDP
+  --subjects N    run N simulated subjects (kim2019's spread of body sizes) and report
+                  mean ± s.e.m.; default 1 (the 75 kg, 1.80 m subject)
+  --svg PATH      write the figure (kim2019 Fig. 8 style) of the first run; default workstation.svg
+  --record PATH   write the first run's cycle inputs, one ergo_cell::record per FRI cycle
+  -h, --help      print this help
+";
 
 struct Args {
+    virtual_time: bool,
     subjects: usize,
-    svg: String,
+    svg: PathBuf,
+    record: Option<PathBuf>,
 }
 
-fn args() -> Result<Args, String> {
+fn args() -> Result<Option<Args>, String> {
     let mut a = Args {
+        virtual_time: false,
         subjects: 1,
-        svg: "workstation.svg".to_owned(),
+        svg: PathBuf::from("workstation.svg"),
+        record: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
         match flag.as_str() {
+            "-h" | "--help" => return Ok(None),
+            "--virtual-time" => a.virtual_time = true,
             "--subjects" => {
                 a.subjects = it
                     .next()
@@ -32,11 +56,12 @@ fn args() -> Result<Args, String> {
                     .filter(|&n| n >= 1)
                     .ok_or("--subjects takes a whole number ≥ 1")?;
             }
-            "--svg" => a.svg = it.next().ok_or("--svg takes a path")?,
-            other => return Err(format!("unknown argument `{other}`")),
+            "--svg" => a.svg = it.next().ok_or("--svg takes a path")?.into(),
+            "--record" => a.record = Some(it.next().ok_or("--record takes a path")?.into()),
+            other => return Err(format!("unknown argument `{other}` (see --help)")),
         }
     }
-    Ok(a)
+    Ok(Some(a))
 }
 
 /// Mean and standard error of the mean.
@@ -85,7 +110,10 @@ fn summary(outcomes: &[(Scenario, Outcome)]) {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let a = args()?;
+    let Some(a) = args()? else {
+        print!("{HELP}");
+        return Ok(());
+    };
     let scenarios = if a.subjects == 1 {
         vec![Scenario::standard()]
     } else {
@@ -93,11 +121,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut outcomes = Vec::new();
     for s in scenarios {
+        let clock = if a.virtual_time {
+            "in virtual time"
+        } else {
+            "in real time"
+        };
         println!(
-            "\n=== subject {}: {:?}, {:.1} kg, {:.2} m; {:.1} kg polisher; {:.0} s in real time ===",
+            "\n=== subject {}: {:?}, {:.1} kg, {:.2} m; {:.1} kg polisher; {:.0} s {clock} ===",
             s.subject, s.sex, s.mass, s.anthropometry.stature, s.tool_mass, s.timeline.end
         );
-        let o = run(&s)?;
+        let o = if a.virtual_time {
+            virtual_time::run(&s)?
+        } else {
+            real_time::run(&s)?
+        };
         report::print(&o);
         outcomes.push((s, o));
     }
@@ -106,7 +143,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some((_, o)) = outcomes.first() {
         std::fs::write(&a.svg, report::svg(o))?;
-        println!("\nfigure written to {}", a.svg);
+        println!("\nfigure written to {}", a.svg.display());
+        if let Some(path) = &a.record {
+            let bytes: Vec<u8> = o.log.inputs.iter().flat_map(record::encode).collect();
+            std::fs::write(path, bytes)?;
+            println!(
+                "{} cycle inputs recorded to {}",
+                o.log.inputs.len(),
+                path.display()
+            );
+        }
     }
     Ok(())
 }

@@ -6,9 +6,7 @@ use std::fmt::Write as _;
 use ergo_core::robot::task::{Phase, State};
 use nalgebra::SVector;
 
-use crate::cell::{Outcome, Sample};
-use crate::controller::{Cost, J};
-use crate::scenario::robot_base;
+use crate::outcome::{Cost, J, Outcome, Sample};
 
 /// Joint names of the sagittal model, in its order.
 pub const JOINTS: [&str; J] = ["hip", "knee", "ankle", "shoulder", "elbow"];
@@ -18,7 +16,7 @@ pub const JOINTS: [&str; J] = ["hip", "knee", "ankle", "shoulder", "elbow"];
 /// worker settled; `None` if the run never settled at an optimum.
 pub fn first_handover(o: &Outcome) -> Option<(SVector<f64, J>, SVector<f64, J>, f64)> {
     let (i, after) = o.settled.first()?;
-    let plan = o.plans.get(*i)?;
+    let plan = o.log.plans.get(*i)?;
     Some((
         plan.before.torques,
         *after,
@@ -38,7 +36,7 @@ pub fn decrease(before: f64, after: f64) -> f64 {
 /// The per-run report.
 pub fn print(o: &Outcome) {
     println!("state transitions:");
-    for t in &o.transitions {
+    for t in &o.log.transitions {
         println!(
             "  {:>6.2} s  {:<28} -> {}",
             t.time,
@@ -47,11 +45,14 @@ pub fn print(o: &Outcome) {
         );
     }
     println!("\noptimisations (kim2021 eq. 9-15, 19; sagittal model of the operating side):");
-    for p in &o.plans {
-        let world = (robot_base() * p.target.pose).translation.vector;
+    for p in &o.log.plans {
+        let Some(target) = p.target else {
+            continue;
+        };
+        let world = (o.robot_base * target.pose).translation.vector;
         println!(
             "  {:>6.2} s  {:?} hand: {} SQP iterations, M̃ {:.0} % -> {:.0} %, grip ({:.2}, {:.2}, {:.2}) -> ({:.2}, {:.2}, {:.2}) m; part target ({:.2}, {:.2}, {:.2}) m{}",
-            p.time,
+            p.body_time.secs_f64(),
             p.hand,
             p.iterations,
             100.0 * p.before.capacity.unwrap_or(0.0),
@@ -72,11 +73,9 @@ pub fn print(o: &Outcome) {
             }
         );
     }
-    if o.failed_optimisations > 0 {
-        println!(
-            "  {} optimisations found no feasible posture (retried after 1 s)",
-            o.failed_optimisations
-        );
+    let failed = o.failed_optimisations();
+    if failed > 0 {
+        println!("  {failed} optimisations found no feasible posture (retried after 1 s)");
     }
     if let Some((before, after, capacity)) = first_handover(o) {
         println!("\noverloading joint torque |ΔΓ| [N·m], first hand-over (kim2019 Table I style):");
@@ -84,7 +83,7 @@ pub fn print(o: &Outcome) {
             "  {:<10}{:>10}{:>12}{:>12}{:>12}",
             "joint", "initial", "optimised", "decrease", "predicted"
         );
-        let predicted = o.plans.first().map_or(before, |p| p.after.torques);
+        let predicted = o.log.plans.first().map_or(before, |p| p.after.torques);
         for (j, n) in JOINTS.iter().enumerate() {
             println!(
                 "  {n:<10}{:>10.2}{:>12.2}{:>11.1} %{:>12.2}",
@@ -112,11 +111,11 @@ pub fn print(o: &Outcome) {
         println!("\nthe worker never settled at an optimised hand-over");
     }
     println!(
-        "\ncontroller cost per cycle (observe + decide + act, no I/O; share of the 2 ms cycle)"
+        "\nthe cell's cost per cycle (its step: observe + decide + act, no I/O; share of the 2 ms cycle)"
     );
-    println!("live, sharing 2 cores with the simulators' threads:");
-    print_costs(&o.costs);
-    println!("the same inputs replayed through a fresh controller, alone:");
+    println!("as run (in real time: sharing the cores with the simulators' threads):");
+    print_costs(&o.log.costs);
+    println!("the same inputs replayed through a fresh cell, alone:");
     print_costs(&o.replayed);
     let l = &o.links;
     println!("\nlinks:");
@@ -281,7 +280,7 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 /// The figure: state shading; ΔΓ per joint; the worker's pelvis position;
 /// the robot's TCP path (world x, y, z).
 pub fn svg(o: &Outcome) -> String {
-    let s = &o.samples;
+    let s = &o.log.samples;
     let end = s.last().map_or(1.0, |l| l.time);
     let mut svg = String::new();
     let _ = writeln!(

@@ -1,10 +1,12 @@
 //! What one run of the cell does: the subject, the script of the worker's
-//! actions, the cell's geometry and the faults to inject.
+//! actions and the faults to inject. The cell's geometry is kim2019's
+//! ([`CellConfig::kim2019`]).
 
+use ergo_cell::CellConfig;
+use ergo_core::body::Side;
 use ergo_core::body::anthropometry::{Anthropometry, Sex};
-use ergo_core::robot::handover::WorkspaceBox;
-use ergo_core::robot::task::Poses;
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
+use ergo_hal_sim::worker::{WorkerConfig, WorkerEvent};
+use nalgebra::Vector2;
 
 /// A window of time (s) in which a fault is injected.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -125,6 +127,43 @@ impl Scenario {
     }
 }
 
+impl Scenario {
+    /// The cell's configuration: kim2019's cell for this subject, with the
+    /// scenario's tool and retargeting.
+    pub fn config(&self) -> CellConfig<f64> {
+        let mut c = CellConfig::kim2019(self.anthropometry);
+        c.tool_mass = self.tool_mass;
+        c.timing.dead_zone = self.dead_zone;
+        c.timing.delay = self.delay;
+        c
+    }
+
+    /// The simulated worker: starts at [`WORKER_START`] with the tool on the
+    /// table, picks it up (right hand), switches hands, steps to
+    /// [`WORKER_STEP`] and pushes the part, on the scenario's timeline.
+    pub fn worker(&self) -> WorkerConfig {
+        let t = &self.timeline;
+        let mut c = WorkerConfig::default_for(self.anthropometry, WORKER_START);
+        c.tool_mass = self.tool_mass;
+        c.operating_hand = Side::Right;
+        c.events = vec![
+            WorkerEvent::PickTool { t: t.pick_tool },
+            WorkerEvent::SwitchHands { t: t.switch_hands },
+            WorkerEvent::StepTo {
+                t: t.step,
+                position: WORKER_STEP,
+                duration: 1.5,
+            },
+            WorkerEvent::Push {
+                t: t.push,
+                force: 30.0,
+                duration: 1.0,
+            },
+        ];
+        c
+    }
+}
+
 fn default_body() -> Anthropometry<f64> {
     // 75 kg, 1.80 m is inside de Leva's tables' range.
     Anthropometry::de_leva(Sex::Male, 75.0, 1.80).expect("75 kg, 1.80 m is a valid body")
@@ -134,41 +173,3 @@ fn default_body() -> Anthropometry<f64> {
 pub const WORKER_START: Vector2<f64> = Vector2::new(0.0, 0.0);
 /// Where the worker steps to.
 pub const WORKER_STEP: Vector2<f64> = Vector2::new(0.0, 0.25);
-
-/// The robot base in the world: on a 0.8 m table 0.95 m in front of the
-/// worker, facing the worker (robot x = world −x, robot y = world −y).
-pub fn robot_base() -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(0.95, 0.0, 0.8),
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI),
-    )
-}
-
-/// TCP orientation while carrying the part: the flange axis towards the
-/// worker (robot +x).
-fn carrying() -> UnitQuaternion<f64> {
-    UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_2)
-}
-
-fn pose(x: f64, y: f64, z: f64) -> Isometry3<f64> {
-    Isometry3::from_parts(Translation3::new(x, y, z), carrying())
-}
-
-/// The cell's poses in the robot base frame.
-pub fn poses() -> Poses<f64> {
-    Poses {
-        home: pose(0.5, 0.0, 0.35),
-        part: pose(0.45, 0.4, 0.05),
-        // World (0.35, ±0.2, 1.1): in front of the worker's left or right hand
-        // (left first, by `Side::index`).
-        presentation: [pose(0.6, -0.2, 0.3), pose(0.6, 0.2, 0.3)],
-    }
-}
-
-/// The robot side of the shared workspace (robot base frame).
-pub fn workspace() -> WorkspaceBox<f64> {
-    WorkspaceBox {
-        min: Vector3::new(0.35, -0.45, -0.05),
-        max: Vector3::new(0.72, 0.45, 0.55),
-    }
-}

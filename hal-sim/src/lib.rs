@@ -16,6 +16,10 @@
 //! | SoftHand (CANopen) | [`hand::SimHand`] on [`hand::Bus`] | [`hand::RealTime`] |
 //! | worker | [`worker::Worker`] | — |
 //!
+//! In virtual time, [`net::Endpoint`] stands in for a UDP socket on the
+//! client's side, so the clients read their datagrams through the same
+//! [`ergo_udp::Udp`] trait as over real UDP.
+//!
 //! One seeded generator ([`rng`]) and one fault vocabulary ([`faults`])
 //! serve all of them; a [`link::Link`] acts the faults out on datagrams or
 //! CAN frames in the caller's time ([`ergo_core::time`]).
@@ -25,6 +29,7 @@ pub mod faults;
 pub mod hand;
 pub mod lbr;
 pub mod link;
+pub mod net;
 pub mod rng;
 pub mod suit;
 pub mod worker;
