@@ -1,5 +1,5 @@
 //! Time per call of the simulated worker's step (criterion): the posture
-//! solve (at most 10 damped least-squares iterations) and the lag, for a
+//! solve (at most 10 SQP iterations) and the lag, for a
 //! worker tracking a moving part, and for one resting with no target.
 //!
 //! `cargo bench -p ergo-hal-sim --bench worker`

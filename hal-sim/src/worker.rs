@@ -27,26 +27,31 @@
 //!   `min (u − u_p)ᵀ W (u − u_p)  s.t.  grip(u) = x_t`, over the ten joints
 //!   that move the operating hand with the feet planted (`u`: the common
 //!   leg flexions, the lumbar joint, the operating shoulder and elbow).
-//!   It is solved by damped least squares with the null space pulled
-//!   toward `q_p` (Gauss–Newton on the first-order optimality conditions),
+//!   It is solved as the penalty form
+//!   `min ½‖x_t − grip(u)‖² + ½ k λ² (u − u_p)ᵀ W (u − u_p)` within the joint
+//!   limits [`RANGE`], by ergo-core's SQP (`decide::sqp`, bounds only),
 //!   warm-started from the previous `q*`, at most [`IK_ITERATIONS`] per
-//!   step:
+//!   step. The QP model is `JᵀJ + λ² W` (Gauss–Newton plus the weighted
+//!   Levenberg term `(1 − k) λ² W`), so that away from the limits the step
+//!   is the weighted damped least squares with the null space pulled toward
+//!   `q_p`:
 //!   `Δu = k d + W⁻¹Jᵀ (J W⁻¹ Jᵀ + λ² I)⁻¹ (e − k J d)`, `d = u_p − u`,
 //!   `k` = ½ (a half step toward `q_p` per iteration, which keeps the
 //!   iteration from cycling where the task is strongly nonlinear),
-//!   `e = x_t − grip(u)` (clipped to [`MAX_TASK_STEP`]), with the
-//!   feet-anchored hand Jacobian
+//!   `e = x_t − grip(u)`, with the feet-anchored hand Jacobian
 //!   `J = J_h,v − J_f,v + [x_h − x_f]× J_f,ω` (the grip's velocity
 //!   relative to the right foot link, from [`Kinematics::hand_jacobian`]
 //!   and [`Kinematics::jacobian`] of the foot; the leg columns of both
-//!   legs summed). The joint limits [`RANGE`] are an active set: a joint
-//!   the step would carry past a limit is held at it and the others
-//!   re-solved. A step is kept only if it does not increase the hand error
-//!   (beyond 0.1 mm), else it is halved, at most 5 times; an iteration
-//!   with no acceptable step ends the solve. At a fixed point `Δu = 0` the
-//!   conditions of the weighted minimum hold up to the damping. An
-//!   unreachable target is approached as closely as the limits allow, and
-//!   no step can produce a non-finite posture. With no hand target,
+//!   legs summed). Near a limit the QP holds the joints the step would
+//!   carry past it and re-solves the others. Each step moves a joint by at
+//!   most 0.3 rad (the trust radius) and is accepted by a backtracking line
+//!   search on the objective (at most [`HALVINGS`] halvings); the solve
+//!   ends when a step falls below 10⁻⁹ rad or no step decreases the
+//!   objective. Its stationary points are those of the damped least
+//!   squares, `Jᵀe = k λ² W (u − u_p)`: the weighted minimum up to the
+//!   damping. An unreachable target is approached as closely as the
+//!   limits allow, and no step can produce a non-finite posture. With no
+//!   hand target,
 //!   `q* = q_p` (the habitual posture when no guide is shown).
 //! - **Effort weights.** "Minimal joint effort" is taken as the displacement
 //!   of each joint weighted by the mass it moves with the feet planted (a
@@ -104,8 +109,10 @@ use std::sync::{Arc, Mutex};
 use ergo_core::body::Side;
 use ergo_core::body::anthropometry::Anthropometry;
 use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture};
-use ergo_core::body::model::BodyModel;
+use ergo_core::body::model::{BodyModel, LinkId};
 use ergo_core::body::presets::{sagittal, whole_body};
+use ergo_core::decide::qp;
+use ergo_core::decide::sqp::{self, Hessian, Iterate, Nlp, Sqp};
 use ergo_core::{Error, Input};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector2, Vector3};
 
@@ -118,20 +125,17 @@ const U: usize = 10;
 
 /// Iteration cap of the posture solve per [`Worker::step`].
 pub const IK_ITERATIONS: usize = 10;
-/// Largest hand error (m) one iteration corrects, to stay in the range
-/// where the linearisation holds.
-pub const MAX_TASK_STEP: f64 = 0.1;
-/// Largest joint change (rad, norm over the ten joints) of one iteration.
+/// Largest joint change (rad) of one iteration: the SQP's trust radius.
 const MAX_JOINT_STEP: f64 = 0.3;
 /// Fraction of the way to the preferred posture one iteration takes in
 /// the null space of the hand task (1 overshoots where the task is
-/// strongly nonlinear and the iteration can cycle).
+/// strongly nonlinear and the iteration can cycle): the pull's weight
+/// relative to the damping.
 const NULL_SPACE_GAIN: f64 = 0.5;
-/// Step halvings tried before an iteration gives up: a step is taken only
-/// if it does not increase the hand error beyond [`TOLERANCE`].
-const HALVINGS: usize = 5;
-/// Hand error (m) below which the null-space motion may trade hand accuracy.
-const TOLERANCE: f64 = 1e-4;
+/// Step halvings of the line search before an iteration gives up.
+pub const HALVINGS: usize = 5;
+/// The solve ends on a step below this (rad).
+const STEP_TOLERANCE: f64 = 1e-9;
 /// Damping λ of the least-squares solve (m, in the weighted metric).
 const DAMPING: f64 = 0.005;
 /// How far back [`Worker::posture_at`] can look (s).
@@ -380,6 +384,8 @@ pub struct Worker {
     walk: Walk,
     push: Option<(f64, f64, f64)>,
     weights: SVector<f64, U>,
+    /// The solver of the posture solve, kept for its QP workspace.
+    sqp: Sqp<f64, U, 0>,
     goal: SVector<f64, N>,
     now: f64,
     posture: Posture<f64, N>,
@@ -514,6 +520,7 @@ impl Worker {
             walk,
             push: None,
             weights,
+            sqp: Sqp::new(sqp_settings())?,
             goal,
             now: f64::NEG_INFINITY,
             posture: Posture::zero(),
@@ -555,7 +562,7 @@ impl Worker {
         self.fire_events(t);
         let preferred = self.preferred();
         self.goal = match self.target {
-            Some(x) => self.solve(&preferred, &x, t)?,
+            Some(x) => self.solve(&preferred, x, t)?,
             None => preferred,
         };
         let k = 1.0 - (-dt / self.reaction_time).exp();
@@ -631,103 +638,54 @@ impl Worker {
         q: &SVector<f64, N>,
         t: f64,
     ) -> Result<(), Error> {
+        let (link, rotation, origin) = self.anchor(t)?;
         kin.update(&Posture::new(Vector3::zeros(), *q))?;
+        kin.anchor(link, &rotation, &origin)
+    }
+
+    /// The right foot link and its world pose at time `t`.
+    fn anchor(&self, t: f64) -> Result<(LinkId, Matrix3<f64>, Vector3<f64>), Error> {
         let ground = self.walk.at(t);
         let (rotation, origin) = &self.foot;
         let link = self.model.foot(Side::Right)?.link;
-        kin.anchor(
+        Ok((
             link,
-            rotation,
-            &(origin + Vector3::new(ground.x, ground.y, 0.0)),
-        )
+            *rotation,
+            origin + Vector3::new(ground.x, ground.y, 0.0),
+        ))
     }
 
-    /// The target posture: the damped least-squares solve of the module
-    /// docs, warm-started from the previous target.
+    /// The target posture: the SQP solve of the module docs, warm-started
+    /// from the previous target.
     fn solve(
-        &self,
+        &mut self,
         preferred: &SVector<f64, N>,
-        target: &Vector3<f64>,
+        target: Vector3<f64>,
         t: f64,
     ) -> Result<SVector<f64, N>, WorkerError> {
         let coords = coordinates(self.hand);
         let reduced = |q: &SVector<f64, N>| SVector::<f64, U>::from_fn(|i, _| q[coords[i][0]]);
-        let mut q = *preferred;
-        let start = reduced(&self.goal);
-        for (i, c) in coords.iter().enumerate() {
-            q[c[0]] = start[i];
-            q[c[1]] = start[i];
-        }
-        let u_p = reduced(preferred);
-        let w_inv = self.weights.map(|w| 1.0 / w);
-        let mut kin = Kinematics::new(&self.model);
-        self.place(&mut kin, &q, t)?;
-        let mut error = target - kin.hand(self.hand)?;
-        for _ in 0..IK_ITERATIONS {
-            let j = self.reduced_jacobian(&kin, &coords)?;
-            let u = reduced(&q);
-            let e = error * (MAX_TASK_STEP / error.norm().max(MAX_TASK_STEP));
-            let d = (u_p - u) * NULL_SPACE_GAIN;
-            let mut du = limited_step(&j, &d, &e, &w_inv, &self.bounds(&coords, &u));
-            du *= MAX_JOINT_STEP / du.norm().max(MAX_JOINT_STEP);
-            let mut accepted = false;
-            for _ in 0..HALVINGS {
-                let mut trial = q;
-                for (i, c) in coords.iter().enumerate() {
-                    trial[c[0]] = u[i] + du[i];
-                    trial[c[1]] = u[i] + du[i];
-                }
-                clamp_to_range(&mut trial);
-                self.place(&mut kin, &trial, t)?;
-                let trial_error = target - kin.hand(self.hand)?;
-                if trial_error.norm() <= error.norm().max(TOLERANCE) {
-                    (q, error, accepted) = (trial, trial_error, true);
-                    break;
-                }
-                du *= 0.5;
-            }
-            if !accepted || du.norm() < 1e-9 {
-                break;
-            }
-        }
-        Ok(q)
-    }
-
-    /// The room left to the joint limits, per coordinate: `(lower − u, upper − u)`.
-    fn bounds(&self, coords: &[[usize; 2]; U], u: &SVector<f64, U>) -> [(f64, f64); U] {
-        core::array::from_fn(|i| {
-            let (lo, hi) = RANGE[coords[i][0]];
-            (lo.to_radians() - u[i], hi.to_radians() - u[i])
-        })
-    }
-
-    /// The grip's velocity per coordinate with the right foot link fixed:
-    /// `J_h,v − J_f,v + [x_h − x_f]× J_f,ω`.
-    fn reduced_jacobian(
-        &self,
-        kin: &Kinematics<'_, f64, N>,
-        coords: &[[usize; 2]; U],
-    ) -> Result<SMatrix<f64, 3, U>, Error> {
-        let (mut hand, mut foot) = (Jacobian::zeros(), Jacobian::zeros());
-        kin.hand_jacobian(self.hand, &mut hand)?;
-        let link = self.model.foot(Side::Right)?.link;
-        let foot_origin = kin.origin(link).ok_or(Error::MissingFoot(Side::Right))?;
-        kin.jacobian(link, &foot_origin, &mut foot)
-            .ok_or(Error::MissingFoot(Side::Right))?;
-        let lever = (kin.hand(self.hand)? - foot_origin).cross_matrix();
-        let hv = hand.joints.fixed_rows::<3>(0);
-        let fv = foot.joints.fixed_rows::<3>(0);
-        let fw = foot.joints.fixed_rows::<3>(3);
-        let full = hv - fv + lever * fw;
-        let mut j = SMatrix::<f64, 3, U>::zeros();
-        for (i, c) in coords.iter().enumerate() {
-            let mut col = full.column(c[0]).into_owned();
-            if c[1] != c[0] {
-                col += full.column(c[1]);
-            }
-            j.set_column(i, &col);
-        }
-        Ok(j)
+        let (lower, upper) = (reduced(&RANGE_MIN), reduced(&RANGE_MAX));
+        let mut reach = Reach {
+            model: &self.model,
+            kin: Kinematics::new(&self.model),
+            anchor: self.anchor(t)?,
+            at: SVector::repeat(f64::NAN),
+            template: *preferred,
+            coords,
+            hand: self.hand,
+            target,
+            preferred: reduced(preferred),
+            weights: self.weights,
+            lower,
+            upper,
+            rows: sqp::Rows::new(),
+            evaluations: 0,
+        };
+        let start = reduced(&self.goal).zip_zip_map(&lower, &upper, |u, l, h| u.clamp(l, h));
+        let x0 = reach.evaluate(&start)?;
+        let out = self.sqp.solve(&mut reach, x0, IK_ITERATIONS)?;
+        Ok(reach.posture(&out.x.u))
     }
 
     /// The current posture.
@@ -793,45 +751,188 @@ impl Worker {
     }
 }
 
-/// One weighted damped least-squares step with the joint limits as an
-/// active set: `Δu = d + W⁻¹Jᵀ (J W⁻¹ Jᵀ + λ² I)⁻¹ (e − J d)` over the free
-/// coordinates; a coordinate the step would carry past a limit is fixed at
-/// it (its motion taken off the task error) and the rest re-solved, at most
-/// once per coordinate. Returns zero if the system cannot be factored.
-fn limited_step(
-    j: &SMatrix<f64, 3, U>,
-    d: &SVector<f64, U>,
-    e: &Vector3<f64>,
-    w_inv: &SVector<f64, U>,
-    room: &[(f64, f64); U],
-) -> SVector<f64, U> {
-    let mut fixed = SVector::<f64, U>::zeros();
-    let mut free = [true; U];
-    let mut du = SVector::zeros();
-    for _ in 0..U {
-        let mask = SVector::<f64, U>::from_fn(|i, _| if free[i] { 1.0 } else { 0.0 });
-        let d_free = d.component_mul(&mask);
-        let jw = SMatrix::<f64, 3, U>::from_fn(|r, c| j[(r, c)] * w_inv[c] * mask[c]);
-        let a = jw * j.transpose() + Matrix3::identity() * (DAMPING * DAMPING);
-        let Some(chol) = a.cholesky() else {
-            return SVector::zeros();
-        };
-        let rhs = e - j * (fixed + d_free);
-        du = fixed + d_free + jw.transpose() * chol.solve(&rhs);
-        let mut clamped = false;
-        for i in 0..U {
-            let (lo, hi) = room[i];
-            if free[i] && !(lo..=hi).contains(&du[i]) {
-                fixed[i] = du[i].clamp(lo, hi);
-                free[i] = false;
-                clamped = true;
-            }
-        }
-        if !clamped {
-            break;
-        }
+/// The lower ends of [`RANGE`] (rad).
+const RANGE_MIN: SVector<f64, N> = range_end(false);
+/// The upper ends of [`RANGE`] (rad).
+const RANGE_MAX: SVector<f64, N> = range_end(true);
+
+const fn range_end(upper: bool) -> SVector<f64, N> {
+    let mut v = [0.0; N];
+    let mut i = 0;
+    while i < N {
+        let (lo, hi) = RANGE[i];
+        v[i] = (if upper { hi } else { lo }).to_radians();
+        i += 1;
     }
-    du
+    SVector::from_array_storage(nalgebra::ArrayStorage([v]))
+}
+
+/// The settings of the posture solve (module docs): the problem's model at
+/// every iterate, which carries the damping; no rows.
+fn sqp_settings() -> sqp::Settings<f64> {
+    sqp::Settings {
+        step_tolerance: STEP_TOLERANCE,
+        optimality_tolerance: f64::EPSILON,
+        feasibility_tolerance: f64::EPSILON,
+        trust_radius: MAX_JOINT_STEP,
+        damping: f64::EPSILON,
+        max_backtracks: HALVINGS,
+        max_penalty: 1.0,
+        hessian: Hessian::Model,
+        qp: qp::Settings::default(),
+    }
+}
+
+/// `k λ²`, the weight of the pull toward the preferred posture.
+const PULL: f64 = NULL_SPACE_GAIN * DAMPING * DAMPING;
+
+/// The posture solve as a nonlinear program over the ten coordinates `u`:
+/// `f(u) = ½‖x_t − grip(u)‖² + ½ k λ² (u − u_p)ᵀ W (u − u_p)` within
+/// [`RANGE`], no rows. The kinematics of the last evaluation are kept for
+/// the Jacobian of the iterate (in the SQP the iterate is the point
+/// evaluated last).
+struct Reach<'w> {
+    model: &'w BodyModel<f64, N>,
+    kin: Kinematics<'w, f64, N>,
+    /// The right foot link and its world pose.
+    anchor: (LinkId, Matrix3<f64>, Vector3<f64>),
+    /// The coordinates `kin` was last placed at.
+    at: SVector<f64, U>,
+    /// The joint angles outside the coordinates (the preferred posture).
+    template: SVector<f64, N>,
+    coords: [[usize; 2]; U],
+    hand: Side,
+    target: Vector3<f64>,
+    /// `u_p`.
+    preferred: SVector<f64, U>,
+    /// `W`.
+    weights: SVector<f64, U>,
+    lower: SVector<f64, U>,
+    upper: SVector<f64, U>,
+    rows: sqp::Rows<f64, 0>,
+    evaluations: usize,
+}
+
+/// One evaluation: the coordinates and the hand error `x_t − grip(u)`.
+#[derive(Clone, Copy, Debug)]
+struct Reached {
+    u: SVector<f64, U>,
+    error: Vector3<f64>,
+    rows: SVector<f64, 0>,
+}
+
+impl Iterate<f64, U, 0> for Reached {
+    fn q(&self) -> &SVector<f64, U> {
+        &self.u
+    }
+
+    fn rows(&self) -> &SVector<f64, 0> {
+        &self.rows
+    }
+}
+
+impl Reach<'_> {
+    /// The whole-body joint angles of coordinates `u`.
+    fn posture(&self, u: &SVector<f64, U>) -> SVector<f64, N> {
+        let mut q = self.template;
+        for (i, c) in self.coords.iter().enumerate() {
+            q[c[0]] = u[i];
+            q[c[1]] = u[i];
+        }
+        q
+    }
+
+    /// Places the body at `u` unless it is there.
+    fn place(&mut self, u: &SVector<f64, U>) -> Result<(), Error> {
+        if *u != self.at {
+            let (link, rotation, origin) = self.anchor;
+            self.kin
+                .update(&Posture::new(Vector3::zeros(), self.posture(u)))?;
+            self.kin.anchor(link, &rotation, &origin)?;
+            self.at = *u;
+        }
+        Ok(())
+    }
+}
+
+/// The grip's velocity per coordinate with the right foot link fixed:
+/// `J_h,v − J_f,v + [x_h − x_f]× J_f,ω`.
+fn reduced_jacobian(
+    model: &BodyModel<f64, N>,
+    kin: &Kinematics<'_, f64, N>,
+    hand: Side,
+    coords: &[[usize; 2]; U],
+) -> Result<SMatrix<f64, 3, U>, Error> {
+    let (mut hand_j, mut foot) = (Jacobian::zeros(), Jacobian::zeros());
+    kin.hand_jacobian(hand, &mut hand_j)?;
+    let link = model.foot(Side::Right)?.link;
+    let foot_origin = kin.origin(link).ok_or(Error::MissingFoot(Side::Right))?;
+    kin.jacobian(link, &foot_origin, &mut foot)
+        .ok_or(Error::MissingFoot(Side::Right))?;
+    let lever = (kin.hand(hand)? - foot_origin).cross_matrix();
+    let hv = hand_j.joints.fixed_rows::<3>(0);
+    let fv = foot.joints.fixed_rows::<3>(0);
+    let fw = foot.joints.fixed_rows::<3>(3);
+    let full = hv - fv + lever * fw;
+    let mut j = SMatrix::<f64, 3, U>::zeros();
+    for (i, c) in coords.iter().enumerate() {
+        let mut col = full.column(c[0]).into_owned();
+        if c[1] != c[0] {
+            col += full.column(c[1]);
+        }
+        j.set_column(i, &col);
+    }
+    Ok(j)
+}
+
+impl Nlp<f64, U, 0> for Reach<'_> {
+    type Point = Reached;
+
+    fn evaluate(&mut self, u: &SVector<f64, U>) -> Result<Reached, Error> {
+        self.evaluations += 1;
+        self.place(u)?;
+        Ok(Reached {
+            u: *u,
+            error: self.target - self.kin.hand(self.hand)?,
+            rows: SVector::zeros(),
+        })
+    }
+
+    fn objective(&self, x: &Reached) -> f64 {
+        let d = x.u - self.preferred;
+        0.5 * (x.error.norm_squared() + PULL * d.dot(&self.weights.component_mul(&d)))
+    }
+
+    /// `∇f = −Jᵀe + k λ² W (u − u_p)`; the model `JᵀJ + λ² W`.
+    fn linearise(
+        &mut self,
+        x: &Reached,
+        hessian: Option<&mut SMatrix<f64, U, U>>,
+    ) -> Result<(SVector<f64, U>, SMatrix<f64, 0, U>), Error> {
+        self.place(&x.u)?;
+        let j = reduced_jacobian(self.model, &self.kin, self.hand, &self.coords)?;
+        if let Some(h) = hessian {
+            *h = j.tr_mul(&j) + SMatrix::from_diagonal(&(self.weights * (DAMPING * DAMPING)));
+        }
+        let pull = self.weights.component_mul(&(x.u - self.preferred)) * PULL;
+        Ok((pull - j.tr_mul(&x.error), SMatrix::zeros()))
+    }
+
+    fn lower(&self) -> &SVector<f64, U> {
+        &self.lower
+    }
+
+    fn upper(&self) -> &SVector<f64, U> {
+        &self.upper
+    }
+
+    fn rows(&self) -> &sqp::Rows<f64, 0> {
+        &self.rows
+    }
+
+    fn evaluations(&self) -> usize {
+        self.evaluations
+    }
 }
 
 /// World pose of the right foot link in the zero posture with the heels on
@@ -907,7 +1008,7 @@ mod tests {
         };
         let mut kin = Kinematics::new(&w.model);
         w.place(&mut kin, &q, 0.0).expect("place");
-        let j = w.reduced_jacobian(&kin, &coords).expect("j");
+        let j = reduced_jacobian(&w.model, &kin, Side::Right, &coords).expect("j");
         let h = 1e-6;
         for (i, c) in coords.iter().enumerate() {
             let mut dq = q;

@@ -56,12 +56,19 @@
 //!   moments, `τ_i = z_i · n_i`. With `q̇ = 0` this gives the torques that
 //!   hold the arm against gravity (`g(q)` of `M q̈ + C q̇ + g(q) = τ`), with
 //!   `g = 0` the Coriolis and centrifugal torques `C(q, q̇) q̇`.
-//! - Inverse kinematics by damped least squares (Wampler 1986; Buss,
-//!   *Introduction to inverse kinematics with Jacobian transpose,
-//!   pseudoinverse and damped least squares methods*, 2004, §5):
-//!   `Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e + (I − J⁺_λ J) k_n (q_seed − q)` with the pose
-//!   error `e` = (position error, rotation vector of `R_target Rᵀ`), the step
-//!   scaled to at most `max_step` per joint and clamped into the limits.
+//! - Inverse kinematics as a regularised nonlinear least squares solved by
+//!   the generic [`Sqp`](crate::decide::sqp::Sqp) with the joint limits as
+//!   bounds: `min ½‖e(q)‖² + ½ k_n λ² ‖q − q_seed‖²` with the pose error
+//!   `e` = (position error, rotation vector of `R_target Rᵀ`). Its QP step
+//!   with the Gauss–Newton model `JᵀJ + k_n λ² I` and the Levenberg damping
+//!   `λ² max(1, max (JᵀJ)ᵢᵢ)` is, away from the limits and for unit
+//!   `max(1, …)`, the damped-least-squares step with a null-space pull
+//!   (Wampler 1986; Buss, *Introduction to inverse kinematics with Jacobian
+//!   transpose, pseudoinverse and damped least squares methods*, 2004, §5)
+//!   `Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e + (I − J⁺_λ J) k_n (q_seed − q)`, which
+//!   minimises `‖J Δq − e‖² + λ² ‖Δq − k_n (q_seed − q)‖²`; each step is
+//!   within `max_step` of `q` (the trust radius) and the limits (the QP's
+//!   bounds), and accepted by a backtracking line search on the objective.
 //!
 //! # Example
 //!
@@ -88,8 +95,10 @@ use nalgebra::{
     Isometry3, Matrix3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3, Vector6,
 };
 
+use crate::decide::qp;
+use crate::decide::sqp::{self, Hessian, Iterate, Nlp, Sqp, Status};
 use crate::error::{Error, Input, finite, finite_all, non_negative, positive};
-use crate::{Real, math::linalg, real};
+use crate::{Real, real};
 
 /// Number of joints of the LBR iiwa.
 pub const JOINTS: usize = 7;
@@ -256,16 +265,7 @@ impl<T: Real> Iiwa14<T> {
     /// The geometric Jacobian at the TCP point: rows `vx vy vz ωx ωy ωz`,
     /// base-frame axes (module docs; Siciliano et al. 2009, eq. 3.30).
     pub fn jacobian(&self, q: &SVector<T, JOINTS>) -> Result<SMatrix<T, 6, JOINTS>, Error> {
-        let frames = self.link_poses(q)?;
-        let p = self.tcp(&frames).translation.vector;
-        let mut j = SMatrix::<T, 6, JOINTS>::zeros();
-        for (i, f) in frames.iter().enumerate() {
-            let z = axis(f);
-            let v = z.cross(&(p - f.translation.vector));
-            j.fixed_view_mut::<3, 1>(0, i).copy_from(&v);
-            j.fixed_view_mut::<3, 1>(3, i).copy_from(&z);
-        }
-        Ok(j)
+        Ok(self.jacobian_of(&self.link_poses(q)?))
     }
 
     /// The joint-space inertia `M(q)`, payload included, by the
@@ -325,18 +325,24 @@ impl<T: Real> Iiwa14<T> {
         self.rnea(q, qd, &Vector3::zeros())
     }
 
-    /// The joint angles that put the TCP at `target`, by damped least
-    /// squares from `seed` (module docs; Buss 2004, §5), within the joint
-    /// limits and with a null-space pull toward the seed.
+    /// The joint angles that put the TCP at `target`, from `seed`: the
+    /// damped least squares of the module docs (Buss 2004, §5) as a
+    /// regularised least squares for the [`Sqp`], the joint limits its
+    /// bounds, the pull toward the seed its regulariser.
     ///
     /// Ends in a status, never a panic: [`IkStatus::Converged`] when both
-    /// errors are within tolerance, [`IkStatus::Stalled`] when a step no
-    /// longer moves the joints (no joint by more than 10⁻³ √ε rad: an
-    /// unreachable target, or a joint limit in the way),
-    /// [`IkStatus::MaxIterations`] otherwise; the errors are those at the
-    /// returned `q`. Fails on a
-    /// non-finite or non-unit target ([`Input::IkTarget`]), a non-finite seed
-    /// or invalid settings ([`IkSettings::validate`]).
+    /// errors are within tolerance, [`IkStatus::Stalled`] when no step
+    /// decreases the objective any more or a step no longer moves the
+    /// joints (no joint by more than 10⁻³ √ε rad: an unreachable target, or
+    /// a joint limit in the way), [`IkStatus::MaxIterations`] otherwise; the
+    /// errors are those at the returned `q` (with `MaxIterations` the
+    /// iterate of the lowest objective). Fails on a non-finite or non-unit
+    /// target ([`Input::IkTarget`]), a non-finite seed or invalid settings
+    /// ([`IkSettings::validate`]).
+    ///
+    /// **Cost** per iteration: one forward pass and Jacobian of the arm, a
+    /// 7-variable QP with bounds only, and one evaluation (forward pass) of
+    /// the step, plus one per halving of the line search.
     pub fn inverse_kinematics(
         &self,
         target: &Isometry3<T>,
@@ -350,61 +356,36 @@ impl<T: Real> Iiwa14<T> {
             return Err(Error::OutOfRange(Input::IkTarget));
         }
         let seed = self.clamp(seed)?;
-        let mut q = seed;
-        let mut stalled = false;
-        let mut iterations = 0;
-        loop {
-            let e = pose_error(target, &self.forward_kinematics(&q)?);
-            let (position_error, orientation_error) =
-                (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm());
-            let converged = position_error <= settings.position_tolerance
-                && orientation_error <= settings.orientation_tolerance;
-            let status = if converged {
-                Some(IkStatus::Converged)
-            } else if stalled {
-                Some(IkStatus::Stalled)
-            } else if iterations == settings.max_iterations {
-                Some(IkStatus::MaxIterations)
-            } else {
-                None
-            };
-            if let Some(status) = status {
-                return Ok(IkSolution {
-                    q,
-                    status,
-                    iterations,
-                    position_error,
-                    orientation_error,
-                });
-            }
-            let next = self.clamp(&(q + self.ik_step(&q, &seed, &e, settings)?))?;
-            stalled = (next - q).amax() <= T::default_epsilon().sqrt() * real(1e-3);
-            q = next;
-            iterations += 1;
-        }
+        let mut problem = Ik::new(self, target, seed, settings);
+        let mut sqp = Sqp::new(settings.sqp())?;
+        let x0 = problem.evaluate(&seed)?;
+        let out = sqp.solve(&mut problem, x0, settings.max_iterations)?;
+        let status = match out.status {
+            _ if problem.solved(&out.x) => IkStatus::Converged,
+            Status::BudgetExhausted => IkStatus::MaxIterations,
+            _ => IkStatus::Stalled,
+        };
+        let (position_error, orientation_error) = errors(&out.x.error);
+        Ok(IkSolution {
+            q: out.x.q,
+            status,
+            iterations: out.info.iterations,
+            position_error,
+            orientation_error,
+        })
     }
 
-    /// One damped-least-squares step, scaled to at most `max_step` per joint.
-    fn ik_step(
-        &self,
-        q: &SVector<T, JOINTS>,
-        seed: &SVector<T, JOINTS>,
-        e: &Vector6<T>,
-        settings: &IkSettings<T>,
-    ) -> Result<SVector<T, JOINTS>, Error> {
-        let j = self.jacobian(q)?;
-        let a = j * j.transpose()
-            + SMatrix::<T, 6, 6>::identity() * (settings.damping * settings.damping);
-        let l = linalg::cholesky(&a).ok_or(Error::Singular(Input::Jacobian))?;
-        let solve = |b: &Vector6<T>| j.transpose() * cholesky_solve(&l, b);
-        let pull = (seed - q) * settings.null_gain;
-        let dq = solve(e) + pull - solve(&(j * pull));
-        let largest = dq.amax();
-        Ok(if largest > settings.max_step {
-            dq * (settings.max_step / largest)
-        } else {
-            dq
-        })
+    /// The geometric Jacobian at the TCP from the link poses.
+    fn jacobian_of(&self, frames: &[Isometry3<T>; JOINTS]) -> SMatrix<T, 6, JOINTS> {
+        let p = self.tcp(frames).translation.vector;
+        let mut j = SMatrix::<T, 6, JOINTS>::zeros();
+        for (i, f) in frames.iter().enumerate() {
+            let z = axis(f);
+            let v = z.cross(&(p - f.translation.vector));
+            j.fixed_view_mut::<3, 1>(0, i).copy_from(&v);
+            j.fixed_view_mut::<3, 1>(3, i).copy_from(&z);
+        }
+        j
     }
 
     /// `q` clamped into the joint limits; fails on a non-finite entry.
@@ -524,25 +505,144 @@ fn pose_error<T: Real>(target: &Isometry3<T>, current: &Isometry3<T>) -> Vector6
     Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
 }
 
-/// Solves `L Lᵀ x = b` for the lower Cholesky factor `L`.
-fn cholesky_solve<T: Real>(l: &SMatrix<T, 6, 6>, b: &Vector6<T>) -> Vector6<T> {
-    let mut x = linalg::forward_substitute(l, b);
-    for i in (0..6).rev() {
-        let mut s = x[i];
-        for k in i + 1..6 {
-            s -= l[(k, i)] * x[k];
-        }
-        x[i] = s / l[(i, i)];
+/// The position and orientation errors of a pose error.
+fn errors<T: Real>(e: &Vector6<T>) -> (T, T) {
+    (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm())
+}
+
+/// The IK of [`Iiwa14::inverse_kinematics`] as a nonlinear program:
+/// `f(q) = ½‖e(q)‖² + ½ μ ‖q − q_seed‖²` with `μ = k_n λ²`, no rows, the
+/// joint limits as bounds. The link poses of the last evaluation are kept
+/// for the Jacobian of the iterate (in the SQP the iterate is the point
+/// evaluated last).
+struct Ik<'a, T: Real> {
+    arm: &'a Iiwa14<T>,
+    target: &'a Isometry3<T>,
+    seed: SVector<T, JOINTS>,
+    /// `μ` of the pull toward the seed.
+    pull: T,
+    position_tolerance: T,
+    orientation_tolerance: T,
+    /// The link poses at `at`.
+    frames: [Isometry3<T>; JOINTS],
+    at: SVector<T, JOINTS>,
+    rows: sqp::Rows<T, 0>,
+    evaluations: usize,
+}
+
+/// One IK evaluation: the joint angles and the pose error there.
+#[derive(Clone, Copy, Debug)]
+struct IkPoint<T> {
+    q: SVector<T, JOINTS>,
+    error: Vector6<T>,
+    rows: SVector<T, 0>,
+}
+
+impl<T: Real> Iterate<T, JOINTS, 0> for IkPoint<T> {
+    fn q(&self) -> &SVector<T, JOINTS> {
+        &self.q
     }
-    x
+
+    fn rows(&self) -> &SVector<T, 0> {
+        &self.rows
+    }
+}
+
+impl<'a, T: Real> Ik<'a, T> {
+    fn new(
+        arm: &'a Iiwa14<T>,
+        target: &'a Isometry3<T>,
+        seed: SVector<T, JOINTS>,
+        settings: &IkSettings<T>,
+    ) -> Self {
+        Self {
+            arm,
+            target,
+            seed,
+            pull: settings.null_gain * settings.damping * settings.damping,
+            position_tolerance: settings.position_tolerance,
+            orientation_tolerance: settings.orientation_tolerance,
+            frames: [Isometry3::identity(); JOINTS],
+            at: SVector::repeat(real(f64::NAN)),
+            rows: sqp::Rows::new(),
+            evaluations: 0,
+        }
+    }
+
+    /// The link poses at `q`, recomputed only if `q` was not the last evaluation.
+    fn frames_at(&mut self, q: &SVector<T, JOINTS>) -> Result<&[Isometry3<T>; JOINTS], Error> {
+        if *q != self.at {
+            self.frames = self.arm.link_poses(q)?;
+            self.at = *q;
+        }
+        Ok(&self.frames)
+    }
+}
+
+impl<T: Real> Nlp<T, JOINTS, 0> for Ik<'_, T> {
+    type Point = IkPoint<T>;
+
+    fn evaluate(&mut self, q: &SVector<T, JOINTS>) -> Result<IkPoint<T>, Error> {
+        self.evaluations += 1;
+        let (arm, target) = (self.arm, self.target);
+        let frames = self.frames_at(q)?;
+        Ok(IkPoint {
+            q: *q,
+            error: pose_error(target, &arm.tcp(frames)),
+            rows: SVector::zeros(),
+        })
+    }
+
+    fn objective(&self, x: &IkPoint<T>) -> T {
+        let half: T = real(0.5);
+        (x.error.norm_squared() + (x.q - self.seed).norm_squared() * self.pull) * half
+    }
+
+    /// `∇f = −Jᵀe + μ (q − q_seed)`, the Gauss–Newton model `JᵀJ + μ I`.
+    fn linearise(
+        &mut self,
+        x: &IkPoint<T>,
+        hessian: Option<&mut SMatrix<T, JOINTS, JOINTS>>,
+    ) -> Result<(SVector<T, JOINTS>, SMatrix<T, 0, JOINTS>), Error> {
+        let arm = self.arm;
+        let j = arm.jacobian_of(self.frames_at(&x.q)?);
+        if let Some(h) = hessian {
+            *h = j.tr_mul(&j) + SMatrix::<T, JOINTS, JOINTS>::identity() * self.pull;
+        }
+        let grad = (x.q - self.seed) * self.pull - j.tr_mul(&x.error);
+        Ok((grad, SMatrix::zeros()))
+    }
+
+    fn lower(&self) -> &SVector<T, JOINTS> {
+        &self.arm.q_min
+    }
+
+    fn upper(&self) -> &SVector<T, JOINTS> {
+        &self.arm.q_max
+    }
+
+    fn rows(&self) -> &sqp::Rows<T, 0> {
+        &self.rows
+    }
+
+    fn evaluations(&self) -> usize {
+        self.evaluations
+    }
+
+    /// Both errors within their tolerances.
+    fn solved(&self, x: &IkPoint<T>) -> bool {
+        let (position, orientation) = errors(&x.error);
+        position <= self.position_tolerance && orientation <= self.orientation_tolerance
+    }
 }
 
 /// Settings of [`Iiwa14::inverse_kinematics`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IkSettings<T> {
-    /// Cap on the damped-least-squares steps.
+    /// Cap on the steps.
     pub max_iterations: usize,
-    /// Damping λ of `J Jᵀ + λ² I` (m, rad); must be positive.
+    /// Damping λ (m, rad) of the damped least squares `J Jᵀ + λ² I`: the
+    /// Levenberg damping λ² of the SQP's model; must be positive.
     pub damping: T,
     /// Position tolerance (m).
     pub position_tolerance: T,
@@ -550,7 +650,9 @@ pub struct IkSettings<T> {
     pub orientation_tolerance: T,
     /// Largest joint step per iteration (rad).
     pub max_step: T,
-    /// Gain `k_n` of the null-space pull toward the seed (per iteration, 0..=1).
+    /// Gain `k_n` of the pull toward the seed (0..=1): the regulariser
+    /// `½ k_n λ² ‖q − q_seed‖²`, whose step is the null-space pull
+    /// `k_n (q_seed − q)` of the damped least squares.
     pub null_gain: T,
 }
 
@@ -593,7 +695,31 @@ impl<T: Real> IkSettings<T> {
         }
         Ok(())
     }
+
+    /// The SQP settings: the Gauss–Newton model at every iterate with the
+    /// Levenberg damping λ², trust radius `max_step`, converged (stalled,
+    /// unless within the tolerances) on a step below 10⁻³ √ε; no rows, so
+    /// the row tolerance is ε. The predicted decrease `‖e‖²` of a step is
+    /// compared with ε² only: `f` vanishes at the solution, and a relative
+    /// test would stop an f32 IK above its position tolerance.
+    fn sqp(&self) -> sqp::Settings<T> {
+        let eps = T::default_epsilon();
+        sqp::Settings {
+            step_tolerance: eps.sqrt() * real(1e-3),
+            optimality_tolerance: eps * eps,
+            feasibility_tolerance: eps,
+            trust_radius: self.max_step,
+            damping: self.damping * self.damping,
+            max_backtracks: BACKTRACKS,
+            max_penalty: T::one(),
+            hessian: Hessian::Model,
+            qp: qp::Settings::default(),
+        }
+    }
 }
+
+/// Halvings of an IK step before the iteration stalls.
+const BACKTRACKS: usize = 8;
 
 /// How [`Iiwa14::inverse_kinematics`] ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

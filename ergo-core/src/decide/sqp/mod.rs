@@ -54,8 +54,10 @@ pub use settings::{CORRECTIONS, Hessian, Info, Settings, Status};
 
 use crate::Real;
 use crate::decide::qp::{self, Constraint, QpSolver};
-use crate::error::{Error, Input};
+use crate::error::Error;
+use crate::math::linalg;
 use crate::real;
+use crate::robot::impedance::cholesky_solve;
 use curvature::{Curvature, damped};
 use settings::next_radius;
 
@@ -197,30 +199,20 @@ pub struct Outcome<T, X> {
     pub info: Info<T>,
 }
 
-/// The solver: its settings and the QP workspace, whose working set carries
+/// The solver: its settings and the QP workspace, built at the first QP
+/// (a problem without rows may never need one), whose working set carries
 /// over from one QP to the next (warm starts) until [`Sqp::reset`].
 #[derive(Clone, Debug)]
 pub struct Sqp<T, const N: usize, const M: usize> {
     settings: Settings<T>,
-    qp: QpSolver<T, N, M>,
+    qp: Option<QpSolver<T, N, M>>,
 }
 
 impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
     /// A solver with validated `settings`.
     pub fn new(settings: Settings<T>) -> Result<Self, Error> {
         settings.validate()?;
-        let qp = QpSolver::new(
-            &SMatrix::identity(),
-            &SVector::zeros(),
-            &SVector::repeat(-T::one()),
-            &SVector::repeat(T::one()),
-            &SMatrix::zeros(),
-            &SVector::repeat(-inf::<T>()),
-            &SVector::repeat(inf::<T>()),
-            settings.qp,
-        )
-        .map_err(|_| Error::OutOfRange(Input::Optimiser("qp")))?;
-        Ok(Self { settings, qp })
+        Ok(Self { settings, qp: None })
     }
 
     /// The settings.
@@ -230,7 +222,9 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
 
     /// Drops the QP's working set: the next QP starts cold.
     pub fn reset(&mut self) {
-        self.qp.reset();
+        if let Some(qp) = &mut self.qp {
+            qp.reset();
+        }
     }
 
     /// A run from the evaluated point `x0` of at most `cap` iterations.
@@ -320,35 +314,57 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
             }
             _ => damped(&model, s.damping),
         };
-        let solved = self.subproblem(
-            &h,
-            &grad,
-            &step_lower,
-            &step_upper,
-            &jr,
-            &row_lower,
-            &row_upper,
-        );
-        run.qp_iterations += self.qp.info().iterations;
-        // At an infeasible iterate the subproblem may be infeasible, and
-        // in f32 the dual active-set QP does not always detect it: it
-        // cycles to its cap, or its proximal iterations stall far outside
-        // the trust box (which it reports as `NumericalError`). There a
-        // step is used only if the QP met its constraints to the
-        // feasibility tolerance; otherwise the iterate is restored first.
-        let met = feasible || self.qp.info().primal_residual <= s.feasibility_tolerance;
-        let d = match solved {
-            qp::Status::Solved if met => *self.qp.solution(),
-            _ if solved == qp::Status::Infeasible || !feasible => {
-                return match self.restore(p, &x, &jr, &step_lower, &step_upper)? {
-                    Some(y) => {
-                        run.x = y;
-                        Ok(None)
+        // Without rows the subproblem has bounds only: its Newton step, if
+        // inside them, is its solution, without the active-set QP.
+        let newton = if p.rows().len == 0 {
+            newton_step(&h, &grad, &step_lower, &step_upper)
+        } else {
+            None
+        };
+        let d = match newton {
+            Some(d) => d,
+            None => {
+                let (solved, qp) = self.subproblem(
+                    &h,
+                    &grad,
+                    &step_lower,
+                    &step_upper,
+                    &jr,
+                    &row_lower,
+                    &row_upper,
+                );
+                // At an infeasible iterate the subproblem may be infeasible,
+                // and in f32 the dual active-set QP does not always detect
+                // it: it cycles to its cap, or its proximal iterations stall
+                // far outside the trust box (which it reports as
+                // `NumericalError`). There a step is used only if the QP met
+                // its constraints to the feasibility tolerance; otherwise the
+                // iterate is restored first.
+                let (met, d) = match qp {
+                    Some(qp) => {
+                        run.qp_iterations += qp.info().iterations;
+                        let residual = qp.info().primal_residual;
+                        (
+                            feasible || residual <= s.feasibility_tolerance,
+                            *qp.solution(),
+                        )
                     }
-                    None => Ok(Some(Status::Infeasible)),
+                    None => (false, SVector::zeros()),
                 };
+                match solved {
+                    qp::Status::Solved if met => d,
+                    _ if solved == qp::Status::Infeasible || !feasible => {
+                        return match self.restore(p, &x, &jr, &step_lower, &step_upper)? {
+                            Some(y) => {
+                                run.x = y;
+                                Ok(None)
+                            }
+                            None => Ok(Some(Status::Infeasible)),
+                        };
+                    }
+                    _ => return Ok(Some(Status::NumericalError)),
+                }
             }
-            _ => return Ok(Some(Status::NumericalError)),
         };
         let decrease = -grad.dot(&d);
         let flat = decrease.abs() <= s.optimality_tolerance * (T::one() + f.abs());
@@ -356,10 +372,12 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
             return Ok(Some(Status::Converged));
         }
         let mut lambda = SVector::<T, M>::zeros();
-        for (c, l) in self.qp.multipliers() {
-            if let Constraint::Row(r) = c {
-                lambda[r] = l;
-                run.rho = run.rho.max((l.abs() * real(1.1)).min(s.max_penalty));
+        if let (None, Some(qp)) = (newton, &self.qp) {
+            for (c, l) in qp.multipliers() {
+                if let Constraint::Row(r) = c {
+                    lambda[r] = l;
+                    run.rho = run.rho.max((l.abs() * real(1.1)).min(s.max_penalty));
+                }
             }
         }
         let merit = f + run.rho * viol;
@@ -412,6 +430,8 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         Outcome { status, x, info }
     }
 
+    /// Sets up and solves the QP subproblem (building the QP workspace at
+    /// the first): its status, and the solver unless the data were refused.
     #[allow(clippy::too_many_arguments)]
     fn subproblem(
         &mut self,
@@ -422,14 +442,28 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         a: &SMatrix<T, M, N>,
         row_lower: &SVector<T, M>,
         row_upper: &SVector<T, M>,
-    ) -> qp::Status {
-        let set = self
-            .qp
-            .update_matrices(h, a)
-            .and_then(|_| self.qp.update_linear(f, lower, upper, row_lower, row_upper));
-        match set {
-            Ok(()) => self.qp.solve(),
-            Err(_) => qp::Status::NumericalError,
+    ) -> (qp::Status, Option<&QpSolver<T, N, M>>) {
+        let set = match &mut self.qp {
+            Some(qp) => qp
+                .update_matrices(h, a)
+                .and_then(|_| qp.update_linear(f, lower, upper, row_lower, row_upper)),
+            None => QpSolver::new(
+                h,
+                f,
+                lower,
+                upper,
+                a,
+                row_lower,
+                row_upper,
+                self.settings.qp,
+            )
+            .map(|qp| {
+                self.qp = Some(qp);
+            }),
+        };
+        match (set, &mut self.qp) {
+            (Ok(()), Some(qp)) => (qp.solve(), Some(qp)),
+            _ => (qp::Status::NumericalError, None),
         }
     }
 
@@ -456,8 +490,10 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         if accepts(p, &full, T::one()) {
             return Ok(Some((full, T::one())));
         }
+        // Corrections correct the rows' linearisation: none without rows.
+        let corrections = if p.rows().len == 0 { 0 } else { CORRECTIONS };
         let (mut y, mut step) = (full, *d);
-        for _ in 0..CORRECTIONS {
+        for _ in 0..corrections {
             let Some(d2) = self.correction(p, &y, &step, jr) else {
                 break;
             };
@@ -487,15 +523,15 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         d: &SVector<T, N>,
         jr: &SMatrix<T, M, N>,
     ) -> Option<SVector<T, N>> {
+        let qp = self.qp.as_mut()?;
         let shift = jr * d - y.rows();
-        let (_, f, lower, upper, ..) = self.qp.problem();
+        let (_, f, lower, upper, ..) = qp.problem();
         let (f, lower, upper) = (*f, *lower, *upper);
         let row_lower = p.rows().lower + shift;
         let row_upper = p.rows().upper + shift;
-        self.qp
-            .update_linear(&f, &lower, &upper, &row_lower, &row_upper)
+        qp.update_linear(&f, &lower, &upper, &row_lower, &row_upper)
             .ok()?;
-        (self.qp.solve() == qp::Status::Solved).then(|| *self.qp.solution())
+        (qp.solve() == qp::Status::Solved).then(|| *qp.solution())
     }
 
     /// A Gauss–Newton step on the squared violation, bounds only. `None` if
@@ -526,13 +562,15 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         h += SMatrix::<T, N, N>::identity() * damp;
         let f = g.transpose() * r;
         let free = SVector::repeat(inf::<T>());
-        self.qp.reset();
-        let status = self.subproblem(&h, &f, lower, upper, &SMatrix::zeros(), &(-free), &free);
-        self.qp.reset();
-        if status != qp::Status::Solved {
+        self.reset();
+        let d = match self.subproblem(&h, &f, lower, upper, &SMatrix::zeros(), &(-free), &free) {
+            (qp::Status::Solved, Some(qp)) => Some(*qp.solution()),
+            _ => None,
+        };
+        self.reset();
+        let Some(d) = d else {
             return Ok(None);
-        }
-        let d = *self.qp.solution();
+        };
         let mut alpha = T::one();
         for _ in 0..=self.settings.max_backtracks {
             let y = trial(p, x.q(), &(d * alpha))?;
@@ -544,6 +582,21 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         }
         Ok(None)
     }
+}
+
+/// The minimiser `−H⁻¹ g` of `½ dᵀ H d + gᵀ d` if `H` is positive definite
+/// and it lies within `[lower, upper]`.
+fn newton_step<T: Real, const N: usize>(
+    h: &SMatrix<T, N, N>,
+    g: &SVector<T, N>,
+    lower: &SVector<T, N>,
+    upper: &SVector<T, N>,
+) -> Option<SVector<T, N>> {
+    let l = linalg::cholesky(h)?;
+    let d = cholesky_solve(&l, &(-g));
+    (0..N)
+        .all(|i| d[i] >= lower[i] && d[i] <= upper[i])
+        .then_some(d)
 }
 
 /// The problem evaluated at `q + d`, clamped into the bounds (the QP meets
