@@ -105,8 +105,12 @@ fn inf<T: Real>() -> T {
 
 impl<T: Real, const N: usize, const M: usize> Frame<T, N, M> {
     /// Validates `problem` and fixes the feet and the rows of the worker
-    /// standing as in `start` (one forward pass); no weights yet.
-    pub(super) fn new(problem: &Problem<'_, T, N>, start: &Posture<T, N>) -> Result<Self, Error> {
+    /// standing as in `start`, no weights yet; with the workspaces for
+    /// `problem`, the body's from that forward pass.
+    pub(super) fn new<'m>(
+        problem: &Problem<'m, T, N>,
+        start: &Posture<T, N>,
+    ) -> Result<(Self, Workspace<'m, T, N>), Error> {
         problem.validate()?;
         let kin = Kinematics::compute(problem.model, start)?;
         let (anchor_side, other) = match problem.stance {
@@ -139,14 +143,38 @@ impl<T: Real, const N: usize, const M: usize> Frame<T, N, M> {
         if let Some(o) = &problem.orientation {
             rows.push(Kind::Orientation, o.tolerance().cos(), inf::<T>())?;
         }
-        Ok(Self {
+        let frame = Self {
             anchor,
             closure,
             polygon,
             rows,
             weights: SVector::zeros(),
             evaluations: 0,
-        })
+        };
+        Ok((frame, Workspace::with(problem, kin)))
+    }
+}
+
+/// The kinematic workspaces of an [`Evaluator`]: the body's and, with a
+/// capacity, the arm's.
+pub(super) struct Workspace<'m, T, const N: usize> {
+    kin: Kinematics<'m, T, N>,
+    arm: Option<Kinematics<'m, T, ARM_JOINTS>>,
+}
+
+impl<'m, T: Real, const N: usize> Workspace<'m, T, N> {
+    /// Fresh workspaces for `problem`: a forward pass of the body and, with
+    /// a capacity, of the arm.
+    pub(super) fn new(problem: &Problem<'m, T, N>) -> Self {
+        Self::with(problem, Kinematics::new(problem.model))
+    }
+
+    /// The body's workspace `kin` and a fresh one of the arm.
+    fn with(problem: &Problem<'m, T, N>, kin: Kinematics<'m, T, N>) -> Self {
+        Self {
+            kin,
+            arm: problem.capacity.map(|c| Kinematics::new(c.model)),
+        }
     }
 }
 
@@ -162,19 +190,28 @@ pub(super) struct Evaluator<'f, 'p, 'm, T, const N: usize, const M: usize> {
 }
 
 impl<'f, 'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'f, 'p, 'm, T, N, M> {
-    /// The workspaces for `problem` (validated by [`Frame::new`]): one
-    /// forward pass of the body and, with a capacity, of the arm.
+    /// The evaluator of `problem` (validated by [`Frame::new`]) in the
+    /// workspaces `ws`.
     pub(super) fn new(
         problem: &'p Problem<'m, T, N>,
         frame: &'f mut Frame<T, N, M>,
+        ws: Workspace<'m, T, N>,
         step: T,
     ) -> Self {
         Self {
             problem,
-            kin: Kinematics::new(problem.model),
-            arm: problem.capacity.map(|c| Kinematics::new(c.model)),
+            kin: ws.kin,
+            arm: ws.arm,
             frame,
             step,
+        }
+    }
+
+    /// The workspaces back, for another evaluator of the same problem.
+    pub(super) fn into_workspace(self) -> Workspace<'m, T, N> {
+        Workspace {
+            kin: self.kin,
+            arm: self.arm,
         }
     }
 

@@ -4,7 +4,7 @@
 
 use nalgebra::{SVector, Vector2, Vector3};
 
-use super::evaluator::{Evaluator, Frame, Point};
+use super::evaluator::{Evaluator, Frame, Point, Workspace};
 use super::problem::{Kind, Problem, Signature};
 use crate::Real;
 use crate::body::kinematics::{Kinematics, Posture};
@@ -278,9 +278,10 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         mode: Start,
         budget: usize,
     ) -> Result<Solution<T, N>, Error> {
-        self.begin_within(problem, start, mode, budget)?;
+        self.run = None;
+        let (mut run, ws) = self.start_run(problem, start, mode, budget)?;
         // The whole budget in one call always ends the optimisation.
-        match self.resume(problem, budget)? {
+        match self.advance(problem, &mut run, ws, budget)? {
             Progress::Done(s) => Ok(s),
             Progress::Running => Err(Error::OutOfRange(Input::Optimiser("budget"))),
         }
@@ -303,22 +304,25 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         start: &Posture<T, N>,
         mode: Start,
     ) -> Result<(), Error> {
+        self.run = None;
         let budget = self.solve_budget(problem);
-        self.begin_within(problem, start, mode, budget)
+        let (run, _) = self.start_run(problem, start, mode, budget)?;
+        self.run = Some(run);
+        Ok(())
     }
 
-    /// [`Optimizer::begin`] with a total budget of SQP iterations.
-    fn begin_within(
+    /// The optimisation [`Optimizer::begin`] begins, with a total budget of
+    /// SQP iterations, and the workspaces it evaluated the start in.
+    fn start_run<'m>(
         &mut self,
-        problem: &Problem<'_, T, N>,
+        problem: &Problem<'m, T, N>,
         start: &Posture<T, N>,
         mode: Start,
         budget: usize,
-    ) -> Result<(), Error> {
-        self.run = None;
+    ) -> Result<(Run<T, N, M>, Workspace<'m, T, N>), Error> {
         start.validate()?;
-        let mut frame = Frame::new(problem, start)?;
-        let mut ev = Evaluator::new(problem, &mut frame, self.settings.difference_step);
+        let (mut frame, ws) = Frame::new(problem, start)?;
+        let mut ev = Evaluator::new(problem, &mut frame, ws, self.settings.difference_step);
         let current = ev.eval(&start.q)?;
         ev.weigh(&current);
         let before = ev.assess(&current);
@@ -335,7 +339,8 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         if budget == 0 {
             return Err(Error::OutOfRange(Input::Optimiser("budget")));
         }
-        self.run = Some(Run {
+        let ws = ev.into_workspace();
+        let run = Run {
             signature: problem.signature(),
             start: *start,
             frame,
@@ -347,8 +352,8 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
             current: None,
             best: None,
             info: Info::new(),
-        });
-        Ok(())
+        };
+        Ok((run, ws))
     }
 
     /// At most `budget` SQP iterations (≥ 1) of the optimisation begun by
@@ -394,7 +399,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         let Some(mut run) = self.run.take() else {
             return Err(Error::OutOfRange(Input::Optimiser("no optimisation begun")));
         };
-        let progress = self.advance(problem, &mut run, budget)?;
+        let progress = self.advance(problem, &mut run, Workspace::new(problem), budget)?;
         if matches!(progress, Progress::Running) {
             self.run = Some(run);
         }
@@ -413,14 +418,16 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
 
     /// At most `budget` iterations of `run`, start after start; the
     /// solution when the last start ended or the run's budget is spent.
-    fn advance(
+    fn advance<'m>(
         &mut self,
-        problem: &Problem<'_, T, N>,
+        problem: &Problem<'m, T, N>,
         run: &mut Run<T, N, M>,
+        ws: Workspace<'m, T, N>,
         budget: usize,
     ) -> Result<Progress<T, N>, Error> {
         let tol = self.settings.feasibility_tolerance;
-        let mut ev = Evaluator::new(problem, &mut run.frame, self.settings.difference_step);
+        let step = self.settings.difference_step;
+        let mut ev = Evaluator::new(problem, &mut run.frame, ws, step);
         let mut spent = 0;
         loop {
             let current = match &mut run.current {
