@@ -9,7 +9,9 @@ use crate::{Real, real};
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Hessian {
     /// The problem's model ([`Nlp::linearise`](super::Nlp::linearise), e.g.
-    /// Gauss–Newton) at every iterate.
+    /// Gauss–Newton) at every iterate: for rows that are linear or absent,
+    /// where it is the Lagrangian's Hessian too (a curved row's curvature
+    /// is missing from it, and the iterates can circle the solution).
     Model,
     /// The problem's model at the first iterate, then the damped BFGS
     /// approximation of the Lagrangian's Hessian (Nocedal & Wright,
