@@ -227,6 +227,30 @@ fn run_posture<T: Real>(kernel: &str) {
     }
 }
 
+const ROBOT: [&str; 1] = ["inverse_kinematics"];
+
+/// The workload of `benches/iiwa.rs`: a 1 kg tool 0.1 m past the flange,
+/// the IK seeded 0.1 rad off every joint.
+fn run_robot<T: Real>(kernel: &str) {
+    use ergo_core::robot::iiwa::{Iiwa14, IkSettings};
+    use nalgebra::Isometry3;
+    let tcp = Isometry3::translation(T::zero(), T::zero(), real(0.1));
+    let arm = Iiwa14::<T>::new()
+        .with_tool(tcp, real(1.0), Vector3::zeros())
+        .expect("tool");
+    let q = SVector::<T, 7>::from([0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1].map(real::<T>));
+    let target = arm.forward_kinematics(&q).expect("fk");
+    let seed = q.add_scalar(real(0.1));
+    let settings = IkSettings::default();
+    match kernel {
+        "inverse_kinematics" => {
+            let _ =
+                measure(|| arm.inverse_kinematics(black_box(&target), black_box(&seed), &settings));
+        }
+        other => panic!("unknown kernel {other}; try `list`"),
+    }
+}
+
 const CAPACITY: [&str; 5] = [
     "manipulability_6x7",
     "manipulability_3x4",
@@ -278,6 +302,9 @@ fn main() {
             for k in POSTURE.iter().filter(|k| **k != "report") {
                 println!("posture {scalar} {k}");
             }
+            for k in ROBOT {
+                println!("robot {scalar} {k}");
+            }
         }
         for preset in ["sagittal", "whole_body"] {
             for scalar in ["f64", "f32"] {
@@ -298,6 +325,8 @@ fn main() {
         ("qp", "f64") => run_qp::<f64>(kernel),
         ("posture", "f64") => run_posture::<f64>(kernel),
         ("posture", "f32") => run_posture::<f32>(kernel),
+        ("robot", "f64") => run_robot::<f64>(kernel),
+        ("robot", "f32") => run_robot::<f32>(kernel),
         ("qp", "f32") => run_qp::<f32>(kernel),
         ("capacity", "f32") => run_capacity::<f32>(kernel),
         ("sagittal", "f64") => run::<f64, 5, 12>(

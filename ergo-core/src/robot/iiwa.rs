@@ -57,7 +57,7 @@
 //!   hold the arm against gravity (`g(q)` of `M q̈ + C q̇ + g(q) = τ`), with
 //!   `g = 0` the Coriolis and centrifugal torques `C(q, q̇) q̇`.
 //! - Inverse kinematics as a regularised nonlinear least squares solved by
-//!   the generic [`Sqp`](crate::decide::sqp::Sqp) with the joint limits as
+//!   the generic [`Sqp`] with the joint limits as
 //!   bounds: `min ½‖e(q)‖² + ½ k_n λ² ‖q − q_seed‖²` with the pose error
 //!   `e` = (position error, rotation vector of `R_target Rᵀ`). Its QP step
 //!   with the Gauss–Newton model `JᵀJ + k_n λ² I` and the Levenberg damping

@@ -16,7 +16,8 @@
 //! direction of load ([`TorqueLimits`]).
 //!
 //! **Standing body.** The supporting foot (the right one in double support)
-//! keeps its world pose: the pelvis follows the legs ([`Kinematics::anchor`]).
+//! keeps its world pose: the pelvis follows the legs
+//! ([`Kinematics::anchor`](crate::body::kinematics::Kinematics::anchor)).
 //! In double support the other foot must keep its pose too, six equality
 //! rows (position, and the rotation error `½ vee(R Rₜᵀ − Rₜ Rᵀ)`). The support
 //! polygon is therefore fixed and taken from the start posture.
