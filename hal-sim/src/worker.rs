@@ -484,9 +484,7 @@ fn coordinates(side: Side) -> [[usize; 2]; U] {
 }
 
 fn clamp_to_range(q: &mut SVector<f64, N>) {
-    for (x, (lo, hi)) in q.iter_mut().zip(RANGE) {
-        *x = x.clamp(lo.to_radians(), hi.to_radians());
-    }
+    *q = q.zip_zip_map(&RANGE_MIN, &RANGE_MAX, |x, lo, hi| x.clamp(lo, hi));
 }
 
 impl Worker {
