@@ -31,6 +31,11 @@
 //! feasible iterate is kept, so a run cut short by its iteration budget
 //! returns a usable point (anytime mode).
 //!
+//! **Without rows** (the IKs) the subproblem has bounds only: its Newton
+//! step `−B⁻¹ ∇f` (a Cholesky solve) is taken when it lies within the
+//! bounds and the trust box, the active-set QP is built and solved only
+//! when it does not, and there are no second-order corrections.
+//!
 //! **Resumable.** A run is a plain value ([`Run`]) the caller keeps:
 //! [`Sqp::begin`] starts one from an evaluated point, [`Sqp::step`] does at
 //! most a given number of iterations of it and says whether it ended, so a
