@@ -274,3 +274,30 @@ fn iiwa_kernels_do_not_allocate() {
     });
     assert_eq!(n, 0, "an iiwa kernel allocated");
 }
+
+#[test]
+fn the_control_cycle_does_not_allocate() {
+    use ergo_cell::Cell;
+    use ergo_tests::cell_world::{World, config};
+    let c = config();
+    let mut world = World::new(&c);
+    let (cell, n) = counted(|| Cell::new(&c, &world.q).expect("cell"));
+    assert_eq!(n, 0, "building the cell allocated");
+    let mut cell = cell;
+    world.tool = Some(Side::Right);
+    let (mut allocations, mut plans, mut torques) = (0, 0, 0);
+    // Through homing, picking, the spread optimisation and the hand-over.
+    for _ in 0..6_000 {
+        let inputs = world.inputs();
+        let (out, n) = counted(|| cell.step(&inputs, &mut ()));
+        allocations += n;
+        plans += usize::from(out.plan.is_some());
+        torques += usize::from(matches!(out.command, ergo_cell::Command::Torque(_)));
+        world.advance(&out);
+    }
+    assert!(
+        plans >= 1 && torques > 5_000,
+        "the run went through the task"
+    );
+    assert_eq!(allocations, 0, "a cycle step allocated");
+}
