@@ -35,7 +35,7 @@ type Mvn = ergo_mvn::session::Session<f64, SagittalPair<f64>, Vec<u8>>;
 /// Largest MVN datagram (the u16 payload size plus the header).
 const MVN_DATAGRAM: usize = 65_535 + ergo_mvn::HEADER_LEN;
 /// MVN datagrams taken from the socket per call of [`Station::listen`].
-const MVN_DRAIN: usize = 256;
+pub const MVN_DRAIN: usize = 256;
 /// Closure command for the part (ticks).
 const GRASP: i32 = 19_000;
 /// The task at home, waiting for a tool.

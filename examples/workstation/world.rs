@@ -30,7 +30,7 @@ pub const SUIT_HZ: f64 = 120.0;
 /// 5 cycles). Virtual time uses the same, so both modes run one cell.
 const HAND_TIMEOUT_MS: u16 = 250;
 /// The overlay starts at this cycle (the session first syncs).
-const OVERLAY_START: u64 = 20;
+pub const OVERLAY_START: u64 = 20;
 
 /// Where the devices are, as addresses: in virtual time only labels.
 pub const LBR_ADDR: SocketAddr = SocketAddr::new(
