@@ -19,12 +19,13 @@ const HELP: &str = "\
 workstation: the closed-loop co-manipulation cell of kim2019 with the posture optimisation of
 kim2021, on hal-sim's simulated KUKA LBR (FRI 2.7), Xsens suit (MVN) and SoftHand (CANopen).
 
-usage: workstation [--virtual-time] [--subjects N] [--svg PATH] [--record PATH]
+usage: workstation [--virtual-time] [--subjects N] [--fri-period MS] [--svg PATH] [--record PATH]
 
   --virtual-time  step the simulators in virtual time (no threads, no sockets, no sleeps):
                   deterministic, as fast as the machine allows; default: real time over UDP
   --subjects N    run N simulated subjects (kim2019's spread of body sizes) and report
                   mean ± s.e.m.; default 1 (the 75 kg, 1.80 m subject)
+  --fri-period MS the LBR's FRI send period, 1-10 ms; default 2 (kim2019's 500 Hz)
   --svg PATH      write the figure (kim2019 Fig. 8 style) of the first run; default workstation.svg
   --record PATH   write the first run's cycle inputs, one ergo_cell::record per FRI cycle
   -h, --help      print this help
@@ -33,6 +34,7 @@ usage: workstation [--virtual-time] [--subjects N] [--svg PATH] [--record PATH]
 struct Args {
     virtual_time: bool,
     subjects: usize,
+    fri_period_ms: u32,
     svg: PathBuf,
     record: Option<PathBuf>,
 }
@@ -41,6 +43,7 @@ fn args() -> Result<Option<Args>, String> {
     let mut a = Args {
         virtual_time: false,
         subjects: 1,
+        fri_period_ms: ergo_examples::world::PERIOD_MS,
         svg: PathBuf::from("workstation.svg"),
         record: None,
     };
@@ -55,6 +58,13 @@ fn args() -> Result<Option<Args>, String> {
                     .and_then(|n| n.parse().ok())
                     .filter(|&n| n >= 1)
                     .ok_or("--subjects takes a whole number ≥ 1")?;
+            }
+            "--fri-period" => {
+                a.fri_period_ms = it
+                    .next()
+                    .and_then(|n| n.parse().ok())
+                    .filter(|n| (1..=10).contains(n))
+                    .ok_or("--fri-period takes a whole number of milliseconds, 1-10")?;
             }
             "--svg" => a.svg = it.next().ok_or("--svg takes a path")?.into(),
             "--record" => a.record = Some(it.next().ok_or("--record takes a path")?.into()),
@@ -120,7 +130,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Scenario::subjects(a.subjects)
     };
     let mut outcomes = Vec::new();
-    for s in scenarios {
+    for mut s in scenarios {
+        s.fri_period_ms = a.fri_period_ms;
         let clock = if a.virtual_time {
             "in virtual time"
         } else {

@@ -41,7 +41,13 @@ pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn Error>> {
     let sim = LbrSim::spawn(world::lbr_config(scenario, &q0), fri_socket.local_addr()?)?;
     let force = sim.external_force();
     let client = Client::new(fri_socket, sim.addr(), fri_session()?);
-    let mut station = Station::new(&config, &q0, client, mvn_socket, world::hand_driver(&bus)?)?;
+    let mut station = Station::new(
+        &config,
+        &q0,
+        client,
+        mvn_socket,
+        world::hand_driver(scenario, &bus)?,
+    )?;
 
     let mut last: Option<Output<f64>> = None;
     loop {
@@ -59,6 +65,7 @@ pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn Error>> {
             last.as_ref(),
             &config,
             now.secs_f64(),
+            scenario.fri_period(),
         ));
     }
     sim.stop();

@@ -8,6 +8,8 @@ use ergo_core::body::anthropometry::{Anthropometry, Sex};
 use ergo_hal_sim::worker::{WorkerConfig, WorkerEvent};
 use nalgebra::Vector2;
 
+use crate::world::PERIOD_MS;
+
 /// A window of time (s) in which a fault is injected.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Window {
@@ -64,6 +66,9 @@ pub struct Scenario {
     pub delay: f64,
     /// Faults.
     pub faults: Faults,
+    /// The LBR's FRI send period (ms, 1-10; kim2019: 2): the cell's cycle,
+    /// and the hand driver's and the worker's step.
+    pub fri_period_ms: u32,
 }
 
 impl Scenario {
@@ -91,6 +96,7 @@ impl Scenario {
             dead_zone: 0.05,
             delay: 3.0,
             faults: Faults::default(),
+            fri_period_ms: PERIOD_MS,
         }
     }
 
@@ -112,6 +118,21 @@ impl Scenario {
         s
     }
 
+    /// The first 8.6 s of the standard run, with the LBR at a 5 ms FRI
+    /// period: the firmware smoke's recorded input sequence (`cargo run
+    /// --release -p ergo-examples --bin firmware-inputs`), from the start
+    /// through the first posture optimisation, its target and the start of
+    /// the approach to it (at about 8.15 s). At 5 ms the whole run passes
+    /// through the same states as at 2 ms with the same ΔΓ table; from 8 ms
+    /// on, the impedance torques of the wrist joints oscillate at their
+    /// limits (measured with `workstation --virtual-time --fri-period N`).
+    pub fn firmware() -> Self {
+        let mut s = Self::standard();
+        s.fri_period_ms = 5;
+        s.timeline.end = 8.6;
+        s
+    }
+
     /// The ten subjects of `--subjects`: anthropometrics spread like kim2019's
     /// (eight men, two women; 79.6 ± 10.9 kg, 178.4 ± 5.5 cm), deterministic.
     pub fn subjects(n: usize) -> Vec<Self> {
@@ -128,6 +149,11 @@ impl Scenario {
 }
 
 impl Scenario {
+    /// The FRI send period (s).
+    pub fn fri_period(&self) -> f64 {
+        f64::from(self.fri_period_ms) * 1e-3
+    }
+
     /// The cell's configuration: kim2019's cell for this subject, with the
     /// scenario's tool and retargeting.
     pub fn config(&self) -> CellConfig<f64> {

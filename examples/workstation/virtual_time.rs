@@ -3,10 +3,10 @@
 //! adapters and the same station as in real time, as fast as the machine
 //! allows and the same on every run.
 //!
-//! Events, in time order: the LBR's cycles and datagrams (every
-//! [`PERIOD_MS`]), the suit's samples (every 1/[`SUIT_HZ`] s) and their
-//! datagrams through a faulty [`Link`], the SoftHand's 1 ms steps, the
-//! worker's steps (every [`PERIOD_MS`]). The station answers each FRI
+//! Events, in time order: the LBR's cycles and datagrams (every FRI
+//! period of the scenario), the suit's samples (every 1/[`SUIT_HZ`] s) and
+//! their datagrams through a faulty [`Link`], the SoftHand's 1 ms steps,
+//! the worker's steps (every FRI period). The station answers each FRI
 //! message when it arrives; the reply reaches the LBR [`CLIENT_LATENCY`]
 //! later.
 
@@ -22,7 +22,7 @@ use ergo_hal_sim::net::Endpoint;
 use crate::outcome::Outcome;
 use crate::scenario::Scenario;
 use crate::station::{Heard, Station, fri_session};
-use crate::world::{self, LBR_ADDR, PERIOD_MS, SUIT_ADDR, SUIT_HZ};
+use crate::world::{self, LBR_ADDR, SUIT_ADDR, SUIT_HZ};
 
 /// The time from a monitoring message's arrival to the reply's arrival at
 /// the controller: the cycle's compute time and the network, fixed.
@@ -74,9 +74,9 @@ pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn Error>> {
         &q0,
         client,
         Endpoint::new(),
-        world::hand_driver(&bus)?,
+        world::hand_driver(scenario, &bus)?,
     )?;
-    let fri_hz = 1e3 / f64::from(PERIOD_MS);
+    let fri_hz = 1.0 / scenario.fri_period();
     let (mut samples, mut hand_steps, mut worker_steps) =
         (Timer::new(SUIT_HZ), Timer::new(1e3), Timer::new(fri_hz));
     let mut last: Option<Output<f64>> = None;
@@ -109,7 +109,13 @@ pub fn run(scenario: &Scenario) -> Result<Outcome, Box<dyn Error>> {
             }
         }
         if worker_steps.fires(t) {
-            let push = world::react(&worker, last.as_ref(), &config, t.secs_f64());
+            let push = world::react(
+                &worker,
+                last.as_ref(),
+                &config,
+                t.secs_f64(),
+                scenario.fri_period(),
+            );
             lbr.set_external_force(push);
         }
     }

@@ -19,7 +19,7 @@ use nalgebra::{SVector, Vector3};
 
 use crate::scenario::Scenario;
 
-/// FRI send period (ms): kim2019 commanded at 500 Hz.
+/// The default FRI send period (ms): kim2019 commanded at 500 Hz.
 pub const PERIOD_MS: u32 = 2;
 /// Suit sample rate (Hz).
 pub const SUIT_HZ: f64 = 120.0;
@@ -52,14 +52,13 @@ pub fn home_joints(config: &CellConfig<f64>) -> Result<SVector<f64, 7>, ergo_cor
     Ok(ik.q)
 }
 
-/// The simulated LBR: FRI 2.7 at [`PERIOD_MS`], one torque overlay from
-/// cycle [`OVERLAY_START`] to the end of the scenario, at rest at `q0`, the
-/// scenario's reply loss.
+/// The simulated LBR: FRI 2.7 at the scenario's period, one torque overlay
+/// from cycle [`OVERLAY_START`] to the end of the scenario, at rest at `q0`,
+/// the scenario's reply loss.
 pub fn lbr_config(s: &Scenario, q0: &SVector<f64, 7>) -> LbrConfig {
-    let dt = f64::from(PERIOD_MS) * 1e-3;
-    let cycles = (s.timeline.end / dt).round() as u64;
+    let cycles = (s.timeline.end / s.fri_period()).round() as u64;
     let mut config = LbrConfig::new(Wire::Sunrise(Version::V2_7), cycles);
-    config.send_period_ms = PERIOD_MS;
+    config.send_period_ms = s.fri_period_ms;
     config.start = (*q0).into();
     config.overlays = vec![Overlay {
         start: OVERLAY_START,
@@ -117,19 +116,20 @@ pub fn hand(bus: &Bus) -> SimHand {
     hand
 }
 
-/// The hand master on `bus`, cycled once per FRI period.
-pub fn hand_driver(bus: &Bus) -> Result<Driver<Port>, Box<dyn Error>> {
+/// The hand master on `bus`, cycled once per FRI period of `s`.
+pub fn hand_driver(s: &Scenario, bus: &Bus) -> Result<Driver<Port>, Box<dyn Error>> {
+    let period_ms = s.fri_period_ms;
     let config = HandConfig {
-        cycle_us: PERIOD_MS * 1000,
+        cycle_us: period_ms * 1000,
         heartbeat_timeout_ms: HAND_TIMEOUT_MS,
         hand_watchdog_ms: HAND_TIMEOUT_MS,
-        max_missed_feedback: (u32::from(HAND_TIMEOUT_MS) / (2 * PERIOD_MS)) as u8,
+        max_missed_feedback: (u32::from(HAND_TIMEOUT_MS) / (2 * period_ms)) as u8,
         ..HandConfig::default()
     };
     Ok(Driver::new(bus.port(), Master::new(config)?))
 }
 
-/// The worker over one FRI period up to `t` (s): follows the part while
+/// The worker over one FRI period (`period`, s) up to `t` (s): follows the part while
 /// the robot holds it out (the last cycle's `out`), watches the displayed
 /// optimum and pushes on their script. Returns the wrench the push puts on
 /// the TCP (robot base axes).
@@ -138,6 +138,7 @@ pub fn react(
     out: Option<&Output<f64>>,
     config: &CellConfig<f64>,
     t: f64,
+    period: f64,
 ) -> [f64; 6] {
     let base = config.geometry.robot_base;
     let d = out.map(|o| &o.diagnostics);
@@ -146,7 +147,7 @@ pub fn react(
     let tcp = d.map(|d| (base * d.tcp).translation.vector);
     w.set_hand_target(tcp.filter(|_| carrying));
     w.set_guide(d.and_then(|d| d.guide).map(|(_, q)| q));
-    let _ = w.step(t, f64::from(PERIOD_MS) * 1e-3);
+    let _ = w.step(t, period);
     let push = w.push_force(t).filter(|_| carrying);
     let f = base
         .rotation

@@ -1,217 +1,44 @@
-//! Links and runs ergo-core's kernels on a Cortex-M4F with no std and no
-//! allocator, in f32: the five-joint model of the polishing task (kinematics,
-//! SESC CoM, CoP, overloading torques, a Kalman step) and the arm's capacity
-//! (manipulability, the ten-muscle muscular manipulability, a small
-//! workspace scan, a fatigue step and an endurance time), the hand-load QP,
-//! and the posture optimisation of kim2021 §3.1 (SQP over the QP).
+//! Runs ergo's control cycle and kernels on a Cortex-M4F with no std and no
+//! allocator, in f32.
+//!
+//! - The cycle: a fresh `ergo_cell::Cell<f32>`, in a `static`, steps
+//!   through the input sequence recorded from the workstation's closed loop
+//!   (`data/inputs.bin`, written with the host's digest `src/expected.rs`
+//!   by `cargo run --release -p ergo-examples --bin firmware-inputs`):
+//!   observe (ΔΓ), the posture optimisation spread over cycles until it
+//!   becomes a target, the trajectories (IK) and the impedance torques. Its
+//!   digest ([`cycle::Digest`]) must equal the host's bit for bit.
+//! - The kernels on their own ([`kernels`]): observation, capacity and the
+//!   hand-load QP.
 //!
 //! `cargo build --release` proves the link; `cargo run --release` runs it
-//! in QEMU (mps2-an386) and exits with status 0 when the shoulder's
-//! overloading torque matches the host's f64 value and the capacity figures
-//! are in range.
+//! in QEMU (mps2-an386), prints the digest and the instructions per step,
+//! and exits with status 0 when the digest is the host's and the kernels'
+//! results are right.
 
 #![no_std]
 #![no_main]
 
+mod cycle;
+mod expected;
+mod instructions;
+mod kernels;
+
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use ergo_core::assess::fatigue::{Fatigue, FatigueParams};
-use ergo_core::assess::manipulability::Manipulability;
-use ergo_core::assess::muscle::{ArmMuscles, muscular_manipulability};
-use ergo_core::assess::workspace::{ArmRange, scan};
-use ergo_core::body::Side;
-use ergo_core::body::anthropometry::{Anthropometry, Sex};
-use ergo_core::body::environment::Environment;
-use ergo_core::body::kinematics::{Jacobian, Kinematics, Posture};
-use ergo_core::body::presets::{arm, sagittal};
-use ergo_core::decide::handload::{Contact, HandLoad4};
-use ergo_core::decide::optimal_posture::{Optimizer, SagittalWorkstation, Settings, Start};
-use ergo_core::decide::qp::Status;
-use ergo_core::observe::cop::{Stance, cop};
-use ergo_core::observe::kalman::{ComFilter, KalmanSettings};
-use ergo_core::observe::load::{HandLoads, Tool};
-use ergo_core::observe::overloading::overloading_torques;
-use ergo_core::observe::sesc::Sesc;
-use nalgebra::{SVector, Vector3};
+use ergo_cell::Cell;
 
-/// Forearm horizontal: shoulder 0, elbow 90°; 3.4 kg tool in the right hand.
-fn shoulder_overloading() -> Result<f32, ergo_core::Error> {
-    let a = Anthropometry::<f32>::de_leva(Sex::Male, 75.0, 1.80)?;
-    let model = sagittal::model(&a, Side::Right)?;
-    let posture = Posture::new(
-        Vector3::new(0.0, 0.0, 0.954),
-        SVector::from([0.0, 0.0, 0.0, 0.0, core::f32::consts::FRAC_PI_2]),
-    );
-    let kin = Kinematics::compute(&model, &posture)?;
-    let env = Environment::default();
-    let sesc = Sesc::from_model(&model);
-    let tool = Tool::new(3.4, Vector3::zeros())?;
-    let loads = HandLoads::tool(&kin, Side::Right, &tool, &env)?;
-    let zero = Vector3::zeros();
-    let ov = overloading_torques(
-        &kin,
-        &sesc,
-        &loads,
-        Stance::Single(Side::Right),
-        &zero,
-        &env,
-    )?;
-    let mut filter = ComFilter::new(KalmanSettings::new(120.0))?;
-    let estimate = filter.step(&sesc.com(&kin))?;
-    let _ = cop(&estimate.position, &estimate.acceleration, &env)?;
-    Ok(ov.torques[sagittal::SHOULDER])
-}
+use crate::cycle::{Digest, Recording, Replay};
+use crate::instructions::Instructions;
 
-/// The arm's muscular capacity ratio in one posture, the maximum of a coarse
-/// workspace scan, and the fatigue after 10 s at 15 N·m with its endurance.
-fn arm_capacity() -> Result<(f32, f32, f32, f32), ergo_core::Error> {
-    let a = Anthropometry::<f32>::de_leva(Sex::Male, 75.0, 1.80)?;
-    let model = arm::model(&a, Side::Right)?;
-    let muscles = ArmMuscles::mobl()?;
-    let q = SVector::from([0.9, 0.7, 0.2, 1.4]);
-    let mut kin = Kinematics::compute(&model, &Posture::new(Vector3::zeros(), q))?;
-    let mut j = Jacobian::zeros();
-    kin.hand_jacobian(Side::Right, &mut j)?;
-    let w = Manipulability::of(&j.joints.fixed_rows::<3>(0).into_owned())?.scalar();
-    if !(w > 0.0) {
-        return Err(ergo_core::Error::Singular(ergo_core::Input::Jacobian));
-    }
-    let m = muscular_manipulability(&kin, Side::Right, [0, 1, 2, 3], &muscles)?.ratio();
-    let best = scan(
-        &mut kin,
-        &Posture::zero(),
-        Side::Right,
-        [0, 1, 2, 3],
-        &muscles,
-        &ArmRange::sampled(),
-        &[3, 3, 3, 4],
-        &mut [],
-    )?;
-    let params = FatigueParams::new(SVector::<f32, 4>::repeat(400.0), SVector::repeat(1.0))?;
-    let mut fatigue = Fatigue::rested();
-    fatigue.step(&params, &SVector::repeat(15.0), 10.0)?;
-    let endurance = params.endurance(0, 15.0, fatigue.u()[0], 0.9)?;
-    Ok((m, best.max, fatigue.u()[0], endurance))
-}
-
-/// The hand-load QP (vanderspaa2020 eq. 1) of a 10 kg box held by two
-/// human and two robot hands, solved by the active-set QP: returns the QP's
-/// status and, when solved, the total vertical force, which must equal the
-/// weight.
-fn hand_load() -> Result<(Status, Option<f32>), ergo_core::decide::handload::HandLoadError> {
-    let side = |p: [f32; 3], n: [f32; 3], robot: bool| {
-        let (p, n) = (Vector3::from(p), Vector3::from(n));
-        if robot {
-            Contact::robot(p, n)
-        } else {
-            Contact::human(p, n)
-        }
-    };
-    let contacts = [
-        side([0.0, 0.15, 0.05], [0.0, -1.0, 0.0], false),
-        side([0.0, -0.15, 0.05], [0.0, 1.0, 0.0], false),
-        side([0.15, 0.0, -0.05], [-1.0, 0.0, 0.0], true),
-        side([-0.15, 0.0, -0.05], [1.0, 0.0, 0.0], true),
-    ];
-    let mut qp = HandLoad4::new(
-        &nalgebra::Isometry3::identity(),
-        &Vector3::zeros(),
-        10.0,
-        9.81,
-        &contacts,
-    )?;
-    let solution = qp.solve();
-    let lift = solution.forces.map(|f| f.iter().map(|f| f.force.z).sum());
-    Ok((solution.status, lift))
-}
-
-/// The sagittal posture optimisation of the host's tests and benches
-/// (`SagittalWorkstation`, as `ergo_tests::posture`): 3.4 kg tool, M̃ ≥ 80 %,
-/// part box, 2 cm CoP margin, one start at hip 10°, knee 20°, ankle 10°,
-/// shoulder 45°, elbow 90°. Returns the
-/// objective before and after, the optimum's M̃, the iterations and whether
-/// it converged.
-fn posture_optimisation() -> Result<(f32, f32, f32, usize, bool), ergo_core::Error> {
-    let a = Anthropometry::<f32>::de_leva(Sex::Male, 75.0, 1.80)?;
-    let w = SagittalWorkstation::new(&a, Side::Right)?;
-    let tool = SagittalWorkstation::polishing_tool()?;
-    let mut p = w.problem(tool, SagittalWorkstation::part_box());
-    p.seeds = &[];
-    let deg = |d: [f32; 5]| SVector::from(d.map(f32::to_radians));
-    let start = Posture::standing(&w.model, Side::Right, &deg([10.0, 20.0, 10.0, 45.0, 90.0]))?;
-    let mut opt = Optimizer::<f32, 5, 8>::new(Settings::default())?;
-    let s = opt.solve(&p, &start, Start::Cold)?;
-    let converged =
-        s.status == ergo_core::decide::optimal_posture::Status::Converged && s.info.feasible;
-    Ok((
-        s.before.objective,
-        s.after.objective,
-        s.after.capacity.unwrap_or(0.0),
-        s.info.iterations,
-        converged,
-    ))
-}
+/// The recorded input sequence.
+static RECORDING: &[u8] = include_bytes!("../data/inputs.bin");
 
 #[entry]
 fn main() -> ! {
-    let result = core::hint::black_box(shoulder_overloading());
-    let ok = match result {
-        Ok(t) => {
-            hprintln!("shoulder overloading torque: {} N·m", t);
-            (t - EXPECTED).abs() < 1e-3
-        }
-        Err(e) => {
-            hprintln!("error: {}", e);
-            false
-        }
-    };
-    let capacity = match core::hint::black_box(arm_capacity()) {
-        Ok((m, max, u, t)) => {
-            hprintln!(
-                "capacity ratio {} (scan max {}), fatigue {} after 10 s, endurance {} s",
-                m,
-                max,
-                u,
-                t
-            );
-            m > 0.0 && m <= max && max <= 1.0 && u > 0.0 && u < 1.0 && t > 0.0
-        }
-        Err(e) => {
-            hprintln!("error: {}", e);
-            false
-        }
-    };
-    let balanced = match core::hint::black_box(hand_load()) {
-        Ok((_, Some(fz))) => {
-            hprintln!("hand load: hands lift {} N of 98.1 N", fz);
-            (fz - 98.1).abs() < 1e-2
-        }
-        Ok((status, None)) => {
-            hprintln!("hand load: no distribution ({:?})", status);
-            false
-        }
-        Err(e) => {
-            hprintln!("hand load failed: {}", e);
-            false
-        }
-    };
-    let optimised = match core::hint::black_box(posture_optimisation()) {
-        Ok((before, after, m, iterations, converged)) => {
-            hprintln!(
-                "posture optimisation: objective {} -> {} in {} iterations, M̃ {}",
-                before,
-                after,
-                iterations,
-                m
-            );
-            converged && (after - POSTURE_OPTIMUM).abs() < 1e-3 * POSTURE_OPTIMUM && m >= 0.8 - 1e-4
-        }
-        Err(e) => {
-            hprintln!("posture optimisation failed: {}", e);
-            false
-        }
-    };
-    debug::exit(if ok && capacity && balanced && optimised {
+    let kernels = kernels::run();
+    let cycle = cycle_matches();
+    debug::exit(if kernels && cycle {
         debug::EXIT_SUCCESS
     } else {
         debug::EXIT_FAILURE
@@ -221,14 +48,85 @@ fn main() -> ! {
     }
 }
 
-/// The tool's weight times its lever, the forearm plus the wrist-to-grip
-/// distance of the 1.80 m subject: 3.4 × 9.81 × (0.146 + 0.3624 × 0.108) × 1.80,
-/// as the host prints it in f64 (`cargo run -p ergo-examples --bin polishing`).
-const EXPECTED: f32 = 11.115_239;
+/// Replays the recording through a fresh cell, prints the digest and the
+/// cost, and returns whether the digest is the host's.
+fn cycle_matches() -> bool {
+    let Some(peripherals) = cortex_m::Peripherals::take() else {
+        return false;
+    };
+    let mut meter = Instructions::start(peripherals.SYST);
+    let Some(r) = replay(&mut meter) else {
+        return false;
+    };
+    print(&r.digest());
+    if meter.calibrated() {
+        print_cost(&r);
+    }
+    let same = r.digest() == expected::DIGEST;
+    hprintln!("cycle: digest equal to the host's f32 run: {}", same);
+    same
+}
 
-/// The optimum's objective on the host in f32
-/// (`cargo bench -p ergo-core --bench icount -- posture f32 report`).
-const POSTURE_OPTIMUM: f32 = 18.081_661;
+/// The replay of [`RECORDING`] through a fresh cell in a `static`; `None`,
+/// with the reason printed, if it did not run to the end.
+fn replay(meter: &mut Instructions) -> Option<Replay> {
+    let recording = reported("recording", Recording::parse(RECORDING))?;
+    let cell = reported("cell", cycle::cell(&recording))?;
+    let cell = cortex_m::singleton!(: Cell<f32> = cell)?;
+    reported("replay", cycle::replay(cell, &recording, meter))
+}
+
+/// The value, or `None` with the error printed.
+fn reported<T, E: core::fmt::Display>(what: &str, r: Result<T, E>) -> Option<T> {
+    r.map_err(|e| hprintln!("{} failed: {}", what, e)).ok()
+}
+
+fn print(d: &Digest<'_>) {
+    hprintln!(
+        "cycle: {} steps of a Cell<f32> ({} bytes, in a static)",
+        d.steps,
+        core::mem::size_of::<Cell<f32>>()
+    );
+    for c in d.changes {
+        hprintln!("  step {:>4}: -> {:?}/{:?}", c.step, c.to.phase, c.to.step);
+    }
+    for p in d.plans {
+        hprintln!(
+            "  step {:>4}: plan for the {:?} hand: {:?}, {} iterations in {} steps, objective {} ({:#010x}), target: {}",
+            p.step,
+            p.hand,
+            p.status,
+            p.iterations,
+            p.steps,
+            f32::from_bits(p.objective),
+            p.objective,
+            p.target
+        );
+    }
+    hprintln!(
+        "  torques in {} steps (hash {:#018x}), {} holds, ΔΓ in {} steps (hash {:#018x})",
+        d.torques.count,
+        d.torques.hash,
+        d.holds,
+        d.overloading.count,
+        d.overloading.hash
+    );
+}
+
+fn print_cost(r: &Replay) {
+    let c = &r.cost;
+    let mean = |total: u64| total / u64::from(r.digest().steps.max(1));
+    hprintln!(
+        "  instructions per step (QEMU -icount, ±{}): mean {} (observe {}, decide {}, act {}), worst {} at step {}",
+        instructions::PER_TICK,
+        mean(c.total),
+        mean(c.stages.observe),
+        mean(c.stages.decide),
+        mean(c.stages.act),
+        c.worst.1,
+        c.worst.0
+    );
+}
 
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
