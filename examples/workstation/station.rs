@@ -185,7 +185,7 @@ impl<F: Udp, M: Udp, C: embedded_can::nb::Can> Station<F, M, C> {
     }
 
     /// Hands every datagram waiting at the MVN socket to the session,
-    /// stamped `now` (at most [`MVN_DRAIN`]).
+    /// stamped `now` (at most `MVN_DRAIN`, 256).
     pub fn listen(&mut self, now: Instant) -> Result<(), Box<dyn Error>> {
         for _ in 0..MVN_DRAIN {
             let got = self

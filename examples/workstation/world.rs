@@ -53,7 +53,7 @@ pub fn home_joints(config: &CellConfig<f64>) -> Result<SVector<f64, 7>, ergo_cor
 }
 
 /// The simulated LBR: FRI 2.7 at the scenario's period, one torque overlay
-/// from cycle [`OVERLAY_START`] to the end of the scenario, at rest at `q0`,
+/// from cycle `OVERLAY_START` (20) to the end of the scenario, at rest at `q0`,
 /// the scenario's reply loss.
 pub fn lbr_config(s: &Scenario, q0: &SVector<f64, 7>) -> LbrConfig {
     let cycles = (s.timeline.end / s.fri_period()).round() as u64;
