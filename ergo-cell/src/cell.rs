@@ -149,8 +149,8 @@ impl<T: Real> Cell<T> {
         let observation = self.observe(&body, inputs.tool);
         let observed = meter.read();
         let work = self.decide(&body, &m, out);
-        let decided = meter.read();
         let motion = self.task_output(inputs, &body, &m, time, observation.is_some(), out)?;
+        let decided = meter.read();
         let torque = self.arm.act(&motion, &m, real(dt))?;
         let acted = meter.read();
         let d = &mut out.diagnostics;

@@ -147,11 +147,15 @@ pub struct Plan<T: Real> {
 /// What a [`Meter`](crate::Meter) read over each stage of the step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Costs {
-    /// Observe: the overloading torques and the worker's place.
+    /// Observe: the arm's forward kinematics and Jacobian from the
+    /// measurement, the body state's judgement, the overloading torques and
+    /// the worker's place.
     pub observe: u64,
-    /// Decide: retargeting, the push detector, the task, the optimisation.
+    /// Decide: the slice of the posture optimisation, the external wrench,
+    /// retargeting, the push detector, the task.
     pub decide: u64,
-    /// Act: kinematics, dynamics, the trajectory and the impedance torques.
+    /// Act: the trajectory (and the inverse kinematics of a new goal), the
+    /// mass matrix and the impedance torques.
     pub act: u64,
 }
 
