@@ -62,10 +62,12 @@ impl<T: Real, const M: usize> Rows<T, M> {
 pub(super) type Pose<T> = (LinkId, Matrix3<T>, Vector3<T>);
 
 /// What one optimisation fixes at its start, owned so that it can resume
-/// over calls: the feet, the support polygon, the rows, the weights of
-/// eq. 9, and the evaluations so far.
+/// over calls: the start's base pose, the feet, the support polygon, the
+/// rows, the weights of eq. 9, and the evaluations so far.
 #[derive(Clone, Debug)]
 pub(super) struct Frame<T, const N: usize, const M: usize> {
+    /// The start posture's base rotation `R0` and position `x0` (world).
+    pub(super) base: (Matrix3<T>, Vector3<T>),
     /// The supporting foot's link and its world pose.
     pub(super) anchor: Pose<T>,
     /// In double support, the other foot's link and its world pose.
@@ -144,6 +146,7 @@ impl<T: Real, const N: usize, const M: usize> Frame<T, N, M> {
             rows.push(Kind::Orientation, o.tolerance().cos(), inf::<T>())?;
         }
         let frame = Self {
+            base: (*kin.base_rotation(), kin.base_position()),
             anchor,
             closure,
             polygon,
@@ -178,41 +181,70 @@ impl<'m, T: Real, const N: usize> Workspace<'m, T, N> {
     }
 }
 
-/// The model of one optimisation: the problem, its kinematic workspaces and
-/// the [`Frame`] fixed at its start.
-pub(super) struct Evaluator<'f, 'p, 'm, T, const N: usize, const M: usize> {
-    pub(super) problem: &'p Problem<'m, T, N>,
-    kin: Kinematics<'m, T, N>,
-    arm: Option<Kinematics<'m, T, ARM_JOINTS>>,
-    pub(super) frame: &'f mut Frame<T, N, M>,
+/// The forward-difference Jacobians of one linearisation: of ΔΓ, of the
+/// rows and of `M̃`. Kept from one linearisation to the next, each
+/// overwriting every entry.
+#[derive(Clone, Debug)]
+pub(super) struct Differences<T, const N: usize, const M: usize> {
+    torques: SMatrix<T, N, N>,
+    rows: SMatrix<T, M, N>,
+    capacity: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize, const M: usize> Differences<T, N, M> {
+    pub(super) fn new() -> Self {
+        Self {
+            torques: SMatrix::zeros(),
+            rows: SMatrix::zeros(),
+            capacity: SVector::zeros(),
+        }
+    }
+}
+
+/// The model of one optimisation: the problem, its kinematic workspaces,
+/// the [`Frame`] fixed at its start and the buffers of the differences.
+pub(super) struct Evaluator<'a, 'm, T, const N: usize, const M: usize> {
+    pub(super) problem: &'a Problem<'m, T, N>,
+    ws: &'a mut Workspace<'m, T, N>,
+    pub(super) frame: &'a mut Frame<T, N, M>,
+    differences: &'a mut Differences<T, N, M>,
     /// Relative step of the forward differences.
     step: T,
 }
 
-impl<'f, 'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'f, 'p, 'm, T, N, M> {
+impl<'a, 'm, T: Real, const N: usize, const M: usize> Evaluator<'a, 'm, T, N, M> {
     /// The evaluator of `problem` (validated by [`Frame::new`]) in the
     /// workspaces `ws`.
     pub(super) fn new(
-        problem: &'p Problem<'m, T, N>,
-        frame: &'f mut Frame<T, N, M>,
-        ws: Workspace<'m, T, N>,
+        problem: &'a Problem<'m, T, N>,
+        frame: &'a mut Frame<T, N, M>,
+        ws: &'a mut Workspace<'m, T, N>,
+        differences: &'a mut Differences<T, N, M>,
         step: T,
     ) -> Self {
         Self {
             problem,
-            kin: ws.kin,
-            arm: ws.arm,
+            ws,
             frame,
+            differences,
             step,
         }
     }
 
-    /// The workspaces back, for another evaluator of the same problem.
-    pub(super) fn into_workspace(self) -> Workspace<'m, T, N> {
-        Workspace {
-            kin: self.kin,
-            arm: self.arm,
-        }
+    /// The body at angles `q`, the supporting foot kept in place.
+    fn stand(&mut self, q: &SVector<T, N>) -> Result<(), Error> {
+        self.ws.kin.update(&Posture {
+            q: *q,
+            ..Posture::zero()
+        })?;
+        let (link, r, o) = &self.frame.anchor;
+        self.ws.kin.anchor(*link, r, o)
+    }
+
+    /// The posture with angles `q`, the supporting foot kept in place.
+    pub(super) fn posture(&mut self, q: &SVector<T, N>) -> Result<Posture<T, N>, Error> {
+        self.stand(q)?;
+        Ok(self.ws.kin.posture())
     }
 
     /// Everything at `q`, the supporting foot kept in place.
@@ -225,21 +257,17 @@ impl<'f, 'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'f, 'p, 'm, 
     fn eval_with(&mut self, q: &SVector<T, N>, capacity: T) -> Result<Point<T, N, M>, Error> {
         self.frame.evaluations += 1;
         let p = self.problem;
-        self.kin.update(&Posture {
-            q: *q,
-            ..Posture::zero()
-        })?;
-        let (link, r, o) = self.frame.anchor;
-        self.kin.anchor(link, &r, &o)?;
-        let loads = HandLoads::tool(&self.kin, p.hand, &p.tool, &p.env)?;
+        self.stand(q)?;
+        let kin = &self.ws.kin;
+        let loads = HandLoads::tool(kin, p.hand, &p.tool, &p.env)?;
         let zero = Vector3::zeros();
-        let o = overloading_of_valid(&self.kin, p.sesc, &loads, p.stance, &zero, &p.env)?;
+        let o = overloading_of_valid(kin, p.sesc, &loads, p.stance, &zero, &p.env)?;
         let cop = Vector2::new(o.with.cop.x, o.with.cop.y);
-        let part = self.kin.hand(p.hand)?;
+        let part = kin.hand(p.hand)?;
         let mut rows = SVector::zeros();
         let mut n = 0;
         if let Some((link, r_t, o_t)) = &self.frame.closure {
-            let (r, o) = match (self.kin.rotation(*link), self.kin.origin(*link)) {
+            let (r, o) = match (kin.rotation(*link), kin.origin(*link)) {
                 (Some(r), Some(o)) => (r, o),
                 _ => return Err(Error::MissingFoot(Side::Left)),
             };
@@ -267,7 +295,7 @@ impl<'f, 'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'f, 'p, 'm, 
         }
         if let Some(o) = &p.orientation {
             let link = p.model.hand(p.hand)?.link;
-            let r = self.kin.rotation(link).ok_or(Error::MissingHand(p.hand))?;
+            let r = kin.rotation(link).ok_or(Error::MissingHand(p.hand))?;
             rows[n] = o.cosine(&r);
         }
         Ok(Point {
@@ -282,7 +310,7 @@ impl<'f, 'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'f, 'p, 'm, 
 
     /// `M̃ = M / M_max` of the arm at the body's angles; 0 when singular.
     fn capacity(&mut self, q: &SVector<T, N>) -> Result<T, Error> {
-        let (Some(c), Some(arm)) = (&self.problem.capacity, &mut self.arm) else {
+        let (Some(c), Some(arm)) = (&self.problem.capacity, &mut self.ws.arm) else {
             return Ok(T::zero());
         };
         let qa = SVector::from(c.joints.map(|j| j.map_or(T::zero(), |j| q[j])));
@@ -346,16 +374,9 @@ impl<'f, 'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'f, 'p, 'm, 
     }
 
     /// Forward-difference Jacobians of ΔΓ, the rows and `M̃` at `x`, with
-    /// step `h (1 + |q_j|)`. `M̃` is re-evaluated only for the arm joints:
-    /// its column is exactly zero elsewhere.
-    #[allow(clippy::type_complexity)]
-    fn differences(
-        &mut self,
-        x: &Point<T, N, M>,
-    ) -> Result<(SMatrix<T, N, N>, SMatrix<T, M, N>, SVector<T, N>), Error> {
-        let mut jt = SMatrix::<T, N, N>::zeros();
-        let mut jr = SMatrix::<T, M, N>::zeros();
-        let mut jc = SVector::zeros();
+    /// step `h (1 + |q_j|)`, into [`Differences`]. `M̃` is re-evaluated only
+    /// for the arm joints: its column is exactly zero elsewhere.
+    fn differences(&mut self, x: &Point<T, N, M>) -> Result<(), Error> {
         for j in 0..N {
             let h = self.step * (T::one() + x.q[j].abs());
             let mut q = x.q;
@@ -365,11 +386,12 @@ impl<'f, 'p, 'm, T: Real, const N: usize, const M: usize> Evaluator<'f, 'p, 'm, 
             } else {
                 self.eval_with(&q, x.capacity)?
             };
-            jt.set_column(j, &((y.torques - x.torques) / h));
-            jr.set_column(j, &((y.rows - x.rows) / h));
-            jc[j] = (y.capacity - x.capacity) / h;
+            let d = &mut *self.differences;
+            d.torques.set_column(j, &((y.torques - x.torques) / h));
+            d.rows.set_column(j, &((y.rows - x.rows) / h));
+            d.capacity[j] = (y.capacity - x.capacity) / h;
         }
-        Ok((jt, jr, jc))
+        Ok(())
     }
 }
 
@@ -387,7 +409,7 @@ fn gauss_newton<T: Real, const N: usize>(
     jt.tr_mul(&wj) + jc * jc.transpose() * wm
 }
 
-impl<T: Real, const N: usize, const M: usize> Nlp<T, N, M> for Evaluator<'_, '_, '_, T, N, M> {
+impl<T: Real, const N: usize, const M: usize> Nlp<T, N, M> for Evaluator<'_, '_, T, N, M> {
     type Point = Point<T, N, M>;
 
     fn evaluate(&mut self, q: &SVector<T, N>) -> Result<Point<T, N, M>, Error> {
@@ -406,17 +428,22 @@ impl<T: Real, const N: usize, const M: usize> Nlp<T, N, M> for Evaluator<'_, '_,
         x: &Point<T, N, M>,
         hessian: Option<&mut SMatrix<T, N, N>>,
     ) -> Result<(SVector<T, N>, SMatrix<T, M, N>), Error> {
-        let (jt, jr, jc) = self.differences(x)?;
+        self.differences(x)?;
         let wm = self.capacity_weight();
-        let weights = self.frame.weights;
+        let weights = &self.frame.weights;
+        let Differences {
+            torques: jt,
+            rows: jr,
+            capacity: jc,
+        } = &*self.differences;
         let mut grad = jt.tr_mul(&weights.component_mul(&x.torques));
         if wm > T::zero() {
             grad -= jc * (wm * (T::one() - x.capacity));
         }
         if let Some(h) = hessian {
-            *h = gauss_newton(&jt, &weights, &jc, wm);
+            *h = gauss_newton(jt, weights, jc, wm);
         }
-        Ok((grad, jr))
+        Ok((grad, *jr))
     }
 
     fn lower(&self) -> &SVector<T, N> {

@@ -4,10 +4,10 @@
 
 use nalgebra::{SVector, Vector2, Vector3};
 
-use super::evaluator::{Evaluator, Frame, Point, Workspace};
+use super::evaluator::{Differences, Evaluator, Frame, Point, Rows, Workspace};
 use super::problem::{Kind, Problem, Signature};
 use crate::Real;
-use crate::body::kinematics::{Kinematics, Posture};
+use crate::body::kinematics::Posture;
 use crate::decide::qp;
 use crate::decide::sqp::{self, Hessian, Info, Sqp, Status};
 use crate::error::{Error, Input};
@@ -173,7 +173,7 @@ pub enum Progress<T, const N: usize> {
 /// Whether `x` beats `best`: feasible before infeasible, then the lower
 /// objective (feasible) or the lower violation (infeasible).
 fn better<T: Real, const N: usize, const M: usize>(
-    ev: &Evaluator<'_, '_, '_, T, N, M>,
+    ev: &Evaluator<'_, '_, T, N, M>,
     x: &Point<T, N, M>,
     best: Option<&Point<T, N, M>>,
     tol: T,
@@ -194,8 +194,6 @@ fn better<T: Real, const N: usize, const M: usize>(
 struct Run<T, const N: usize, const M: usize> {
     /// The problem's values, to catch a changed problem.
     signature: Signature<T, N>,
-    /// The worker's posture at the beginning.
-    start: Posture<T, N>,
     frame: Frame<T, N, M>,
     before: Assessment<T, N>,
     /// The first start (clamped into the bounds).
@@ -212,6 +210,43 @@ struct Run<T, const N: usize, const M: usize> {
     info: Info<T>,
 }
 
+/// The constraints at the last solution: each row's kind and slack, the
+/// joint bounds and angles.
+#[derive(Clone, Debug)]
+struct Last<T, const N: usize, const M: usize> {
+    kinds: [Kind; M],
+    slack: SVector<T, M>,
+    len: usize,
+    bounds: [(T, T); N],
+    q: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize, const M: usize> Last<T, N, M> {
+    fn new() -> Self {
+        Self {
+            kinds: [Kind::Capacity; M],
+            slack: SVector::zeros(),
+            len: 0,
+            bounds: [(T::zero(), T::zero()); N],
+            q: SVector::zeros(),
+        }
+    }
+
+    /// Keeps the rows and bounds of `problem` at `x`.
+    fn record(&mut self, rows: &Rows<T, M>, problem: &Problem<'_, T, N>, x: &Point<T, N, M>) {
+        let (lower, upper) = (&rows.bounds.lower, &rows.bounds.upper);
+        self.len = rows.bounds.len;
+        self.kinds = rows.kind;
+        for i in 0..self.len {
+            self.slack[i] = (x.rows[i] - lower[i]).min(upper[i] - x.rows[i]);
+        }
+        self.q = x.q;
+        for i in 0..N {
+            self.bounds[i] = (problem.lower[i], problem.upper[i]);
+        }
+    }
+}
+
 /// The posture optimiser and its warm-start state. `N` joints, `M` QP rows:
 /// 6 for the foot closure in double support, one per edge of the support
 /// polygon (4 for one foot, up to 8 for two), 3 for the part box, 1 for the
@@ -222,11 +257,8 @@ pub struct Optimizer<T, const N: usize, const M: usize> {
     sqp: Sqp<T, N, M>,
     previous: Option<SVector<T, N>>,
     run: Option<Run<T, N, M>>,
-    kinds: [Kind; M],
-    slack: SVector<T, M>,
-    len: usize,
-    bounds: [(T, T); N],
-    q: SVector<T, N>,
+    differences: Differences<T, N, M>,
+    last: Last<T, N, M>,
 }
 
 impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
@@ -238,11 +270,8 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
             sqp: Sqp::new(settings.sqp())?,
             previous: None,
             run: None,
-            kinds: [Kind::Capacity; M],
-            slack: SVector::zeros(),
-            len: 0,
-            bounds: [(T::zero(), T::zero()); N],
-            q: SVector::zeros(),
+            differences: Differences::new(),
+            last: Last::new(),
         })
     }
 
@@ -279,9 +308,11 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         budget: usize,
     ) -> Result<Solution<T, N>, Error> {
         self.run = None;
-        let (mut run, ws) = self.start_run(problem, start, mode, budget)?;
+        let mut ws = self.start(problem, start, mode, budget)?;
+        let progress = self.advance(problem, &mut ws, budget);
+        self.run = None;
         // The whole budget in one call always ends the optimisation.
-        match self.advance(problem, &mut run, ws, budget)? {
+        match progress? {
             Progress::Done(s) => Ok(s),
             Progress::Running => Err(Error::OutOfRange(Input::Optimiser("budget"))),
         }
@@ -306,23 +337,23 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
     ) -> Result<(), Error> {
         self.run = None;
         let budget = self.solve_budget(problem);
-        let (run, _) = self.start_run(problem, start, mode, budget)?;
-        self.run = Some(run);
+        self.start(problem, start, mode, budget)?;
         Ok(())
     }
 
-    /// The optimisation [`Optimizer::begin`] begins, with a total budget of
-    /// SQP iterations, and the workspaces it evaluated the start in.
-    fn start_run<'m>(
+    /// Begins the optimisation of [`Optimizer::begin`] with a total budget
+    /// of SQP iterations; the workspaces it evaluated the start in.
+    fn start<'m>(
         &mut self,
         problem: &Problem<'m, T, N>,
         start: &Posture<T, N>,
         mode: Start,
         budget: usize,
-    ) -> Result<(Run<T, N, M>, Workspace<'m, T, N>), Error> {
+    ) -> Result<Workspace<'m, T, N>, Error> {
         start.validate()?;
-        let (mut frame, ws) = Frame::new(problem, start)?;
-        let mut ev = Evaluator::new(problem, &mut frame, ws, self.settings.difference_step);
+        let (mut frame, mut ws) = Frame::new(problem, start)?;
+        let step = self.settings.difference_step;
+        let mut ev = Evaluator::new(problem, &mut frame, &mut ws, &mut self.differences, step);
         let current = ev.eval(&start.q)?;
         ev.weigh(&current);
         let before = ev.assess(&current);
@@ -339,10 +370,8 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         if budget == 0 {
             return Err(Error::OutOfRange(Input::Optimiser("budget")));
         }
-        let ws = ev.into_workspace();
-        let run = Run {
+        self.run = Some(Run {
             signature: problem.signature(),
-            start: *start,
             frame,
             before,
             first,
@@ -352,8 +381,8 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
             current: None,
             best: None,
             info: Info::new(),
-        };
-        Ok((run, ws))
+        });
+        Ok(ws)
     }
 
     /// At most `budget` SQP iterations (≥ 1) of the optimisation begun by
@@ -379,8 +408,8 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
     /// `budget = k` costs at most `k (N + B + 5)` evaluations and `4k`
     /// QPs, plus setting up the kinematic workspaces (one forward pass of
     /// the body and, with a capacity, of the arm) and, in the call that
-    /// returns [`Progress::Done`], two more forward passes for the
-    /// solution's posture and part.
+    /// returns [`Progress::Done`], one more forward pass for the
+    /// solution's posture.
     pub fn resume(
         &mut self,
         problem: &Problem<'_, T, N>,
@@ -396,14 +425,11 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
             }
             Some(_) => {}
         }
-        let Some(mut run) = self.run.take() else {
-            return Err(Error::OutOfRange(Input::Optimiser("no optimisation begun")));
-        };
-        let progress = self.advance(problem, &mut run, Workspace::new(problem), budget)?;
-        if matches!(progress, Progress::Running) {
-            self.run = Some(run);
+        let progress = self.advance(problem, &mut Workspace::new(problem), budget);
+        if !matches!(progress, Ok(Progress::Running)) {
+            self.run = None;
         }
-        Ok(progress)
+        progress
     }
 
     /// Whether an optimisation is in progress.
@@ -429,18 +455,21 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         Some(info)
     }
 
-    /// At most `budget` iterations of `run`, start after start; the
-    /// solution when the last start ended or the run's budget is spent.
+    /// At most `budget` iterations of the optimisation in progress, start
+    /// after start, in the workspaces `ws`; the solution when the last start
+    /// ended or the run's budget is spent.
     fn advance<'m>(
         &mut self,
         problem: &Problem<'m, T, N>,
-        run: &mut Run<T, N, M>,
-        ws: Workspace<'m, T, N>,
+        ws: &mut Workspace<'m, T, N>,
         budget: usize,
     ) -> Result<Progress<T, N>, Error> {
+        let Some(run) = self.run.as_mut() else {
+            return Err(Error::OutOfRange(Input::Optimiser("no optimisation begun")));
+        };
         let tol = self.settings.feasibility_tolerance;
         let step = self.settings.difference_step;
-        let mut ev = Evaluator::new(problem, &mut run.frame, ws, step);
+        let mut ev = Evaluator::new(problem, &mut run.frame, ws, &mut self.differences, step);
         let mut spent = 0;
         loop {
             let current = match &mut run.current {
@@ -486,9 +515,10 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
                 run.info.violation = o.info.violation;
             }
         }
-        let Some((mut status, x)) = run.best else {
+        let Some((status, x)) = &run.best else {
             return Err(Error::OutOfRange(Input::Optimiser("budget")));
         };
+        let mut status = *status;
         let seeded = run.seeded && !problem.seeds.is_empty();
         if status == Status::Converged && run.info.iterations >= run.budget && seeded {
             status = Status::BudgetExhausted;
@@ -496,51 +526,29 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
         let mut info = run.info;
         info.evaluations = ev.frame.evaluations;
         self.previous = Some(x.q);
-        self.record(&ev, &x);
-        let mut kin = Kinematics::new(problem.model);
-        kin.update(&Posture {
-            q: x.q,
-            ..Posture::zero()
-        })?;
-        let (link, r, o) = ev.frame.anchor;
-        kin.anchor(link, &r, &o)?;
-        let base = Kinematics::compute(problem.model, &run.start)?;
-        let part_in_base = base
-            .base_rotation()
-            .tr_mul(&(x.part - base.base_position()));
+        self.last.record(&ev.frame.rows, problem, x);
+        let posture = ev.posture(&x.q)?;
+        let (r0, x0) = &ev.frame.base;
+        let part_in_base = r0.tr_mul(&(x.part - x0));
         Ok(Progress::Done(Solution {
             status,
-            posture: kin.posture(),
+            posture,
             before: run.before,
-            after: ev.assess(&x),
+            after: ev.assess(x),
             part_in_base,
             weights: ev.frame.weights,
             info,
         }))
     }
 
-    /// Keeps the final rows for [`Optimizer::active`] and [`Optimizer::violated`].
-    fn record(&mut self, ev: &Evaluator<'_, '_, '_, T, N, M>, x: &Point<T, N, M>) {
-        let rows = &ev.frame.rows;
-        let (lower, upper) = (&rows.bounds.lower, &rows.bounds.upper);
-        self.len = rows.bounds.len;
-        self.kinds = rows.kind;
-        for i in 0..self.len {
-            self.slack[i] = (x.rows[i] - lower[i]).min(upper[i] - x.rows[i]);
-        }
-        self.q = x.q;
-        for i in 0..N {
-            self.bounds[i] = (ev.problem.lower[i], ev.problem.upper[i]);
-        }
-    }
-
     /// Each constraint of the last solve with its slack at the returned
     /// posture (negative when violated): rows first, then joint bounds.
     pub fn slacks(&self) -> impl Iterator<Item = (Kind, T)> + '_ {
-        let rows = (0..self.len).map(|i| (self.kinds[i], self.slack[i]));
+        let last = &self.last;
+        let rows = (0..last.len).map(|i| (last.kinds[i], last.slack[i]));
         let joints = (0..N).map(|i| {
-            let (l, u) = self.bounds[i];
-            (Kind::JointLimit(i), (self.q[i] - l).min(u - self.q[i]))
+            let (l, u) = last.bounds[i];
+            (Kind::JointLimit(i), (last.q[i] - l).min(u - last.q[i]))
         });
         rows.chain(joints)
     }

@@ -59,7 +59,7 @@ pub use settings::{CORRECTIONS, Hessian, Info, Settings, Status};
 
 use crate::Real;
 use crate::decide::qp::{self, Constraint, QpSolver};
-use crate::error::Error;
+use crate::error::{Error, Input};
 use crate::math::Cholesky;
 use crate::real;
 use curvature::{Curvature, damped};
@@ -203,12 +203,15 @@ pub struct Outcome<T, X> {
     pub info: Info<T>,
 }
 
-/// The solver: its settings and the QP workspace, built at the first QP
-/// (a problem without rows may never need one), whose working set carries
-/// over from one QP to the next (warm starts) until [`Sqp::reset`].
+/// The solver: its settings, the buffer of the problem's Hessian model and
+/// the QP workspace, whose working set carries over from one QP to the next
+/// (warm starts) until [`Sqp::reset`]. With rows (`M > 0`) the QP workspace
+/// is built with the solver, so a run never builds one; without, at the
+/// first QP (a problem with bounds only may never need one).
 #[derive(Clone, Debug)]
 pub struct Sqp<T, const N: usize, const M: usize> {
     settings: Settings<T>,
+    model: SMatrix<T, N, N>,
     qp: Option<QpSolver<T, N, M>>,
 }
 
@@ -216,7 +219,28 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
     /// A solver with validated `settings`.
     pub fn new(settings: Settings<T>) -> Result<Self, Error> {
         settings.validate()?;
-        Ok(Self { settings, qp: None })
+        let qp = if M == 0 {
+            None
+        } else {
+            let unit = SVector::repeat(T::one());
+            let free = SVector::repeat(inf::<T>());
+            let qp = QpSolver::new(
+                &SMatrix::identity(),
+                &SVector::zeros(),
+                &(-unit),
+                &unit,
+                &SMatrix::zeros(),
+                &(-free),
+                &free,
+                settings.qp,
+            );
+            Some(qp.map_err(|_| Error::OutOfRange(Input::Optimiser("qp")))?)
+        };
+        Ok(Self {
+            settings,
+            model: SMatrix::zeros(),
+            qp,
+        })
     }
 
     /// The settings.
@@ -295,28 +319,31 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         run: &mut Run<T, P::Point, N, M>,
     ) -> Result<Option<Status>, Error> {
         let s = self.settings;
-        let x = run.x;
+        let x = &run.x;
         let (viol, max_viol) = p.rows().violation(x.rows());
-        let f = p.objective(&x);
+        let f = p.objective(x);
         let feasible = max_viol <= s.feasibility_tolerance;
-        if feasible && run.best.is_none_or(|(b, _)| f < b) {
-            run.best = Some((f, x));
+        if feasible && run.best.as_ref().is_none_or(|(b, _)| f < *b) {
+            run.best = Some((f, *x));
         }
-        let mut model = SMatrix::<T, N, N>::zeros();
         let fresh = run.memory.is_none() || s.hessian == Hessian::Model;
-        let (grad, jr) = p.linearise(&x, fresh.then_some(&mut model))?;
-        let q = x.q();
-        let radius = run.radius;
-        let step_lower = SVector::from_fn(|i, _| (p.lower()[i] - q[i]).max(-radius));
-        let step_upper = SVector::from_fn(|i, _| (p.upper()[i] - q[i]).min(radius));
-        let row_lower = p.rows().lower - x.rows();
-        let row_upper = p.rows().upper - x.rows();
+        let (grad, jr) = p.linearise(x, fresh.then_some(&mut self.model))?;
         let h = match &mut run.memory {
             Some(m) if !fresh => {
                 m.update(&grad, &jr);
                 damped(&m.b, s.damping)
             }
-            _ => damped(&model, s.damping),
+            _ => damped(&self.model, s.damping),
+        };
+        let q = x.q();
+        let radius = run.radius;
+        let step_lower = SVector::from_fn(|i, _| (p.lower()[i] - q[i]).max(-radius));
+        let step_upper = SVector::from_fn(|i, _| (p.upper()[i] - q[i]).min(radius));
+        let sub = Linearisation {
+            grad: &grad,
+            rows: &jr,
+            lower: &step_lower,
+            upper: &step_upper,
         };
         // Without rows the subproblem has bounds only: its Newton step, if
         // inside them, is its solution, without the active-set QP.
@@ -328,15 +355,9 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         let d = match newton {
             Some(d) => d,
             None => {
-                let (solved, qp) = self.subproblem(
-                    &h,
-                    &grad,
-                    &step_lower,
-                    &step_upper,
-                    &jr,
-                    &row_lower,
-                    &row_upper,
-                );
+                let row_lower = p.rows().lower - x.rows();
+                let row_upper = p.rows().upper - x.rows();
+                let (solved, qp) = self.subproblem(&h, &sub, &row_lower, &row_upper);
                 // At an infeasible iterate the subproblem may be infeasible,
                 // and in f32 the dual active-set QP does not always detect
                 // it: it cycles to its cap, or its proximal iterations stall
@@ -358,7 +379,7 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
                 match solved {
                     qp::Status::Solved if met => d,
                     _ if solved == qp::Status::Infeasible || !feasible => {
-                        return match self.restore(p, &x, &jr, &step_lower, &step_upper)? {
+                        return match self.restore(p, x, &sub)? {
                             Some(y) => {
                                 run.x = y;
                                 Ok(None)
@@ -386,11 +407,12 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         }
         let merit = f + run.rho * viol;
         let slope = grad.dot(&d) - run.rho * viol;
-        match self.line_search(p, &x, &d, &jr, merit, slope, run.rho)? {
+        match self.line_search(p, x, &d, &sub, merit, slope, run.rho)? {
             Some((y, alpha)) => {
                 if s.hessian == Hessian::Bfgs {
-                    let m = run.memory.get_or_insert(Curvature::new(h));
-                    m.remember(*y.q() - q, grad, jr, lambda);
+                    let step = *y.q() - q;
+                    let m = run.memory.get_or_insert_with(|| Curvature::new(h));
+                    m.remember(step, grad, jr, lambda);
                 }
                 run.radius = next_radius(radius, d.amax(), alpha, &s);
                 run.x = y;
@@ -434,19 +456,18 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         Outcome { status, x, info }
     }
 
-    /// Sets up and solves the QP subproblem (building the QP workspace at
-    /// the first): its status, and the solver unless the data were refused.
-    #[allow(clippy::too_many_arguments)]
+    /// Sets up and solves the QP subproblem `min ½ dᵀ h d + gᵀ d` within
+    /// the step bounds of `sub` and `row_lower ≤ G d ≤ row_upper` (building
+    /// the QP workspace at the first): its status, and the solver unless the
+    /// data were refused.
     fn subproblem(
         &mut self,
         h: &SMatrix<T, N, N>,
-        f: &SVector<T, N>,
-        lower: &SVector<T, N>,
-        upper: &SVector<T, N>,
-        a: &SMatrix<T, M, N>,
+        sub: &Linearisation<'_, T, N, M>,
         row_lower: &SVector<T, M>,
         row_upper: &SVector<T, M>,
     ) -> (qp::Status, Option<&QpSolver<T, N, M>>) {
+        let (f, lower, upper, a) = (sub.grad, sub.lower, sub.upper, sub.rows);
         let set = match &mut self.qp {
             Some(qp) => qp
                 .update_matrices(h, a)
@@ -480,7 +501,7 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         p: &mut P,
         x: &P::Point,
         d: &SVector<T, N>,
-        jr: &SMatrix<T, M, N>,
+        sub: &Linearisation<'_, T, N, M>,
         merit: T,
         slope: T,
         rho: T,
@@ -490,15 +511,15 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
             let (viol, _) = p.rows().violation(y.rows());
             p.objective(y) + rho * viol <= merit + c1 * alpha * slope.min(T::zero())
         };
-        let full = trial(p, x.q(), d)?;
-        if accepts(p, &full, T::one()) {
-            return Ok(Some((full, T::one())));
+        let mut y = trial(p, x.q(), d)?;
+        if accepts(p, &y, T::one()) {
+            return Ok(Some((y, T::one())));
         }
         // Corrections correct the rows' linearisation: none without rows.
         let corrections = if p.rows().len == 0 { 0 } else { CORRECTIONS };
-        let (mut y, mut step) = (full, *d);
+        let mut step = *d;
         for _ in 0..corrections {
-            let Some(d2) = self.correction(p, &y, &step, jr) else {
+            let Some(d2) = self.correction(p, &y, &step, sub) else {
                 break;
             };
             y = trial(p, x.q(), &d2)?;
@@ -525,28 +546,24 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         p: &P,
         y: &P::Point,
         d: &SVector<T, N>,
-        jr: &SMatrix<T, M, N>,
+        sub: &Linearisation<'_, T, N, M>,
     ) -> Option<SVector<T, N>> {
         let qp = self.qp.as_mut()?;
-        let shift = jr * d - y.rows();
-        let (_, f, lower, upper, ..) = qp.problem();
-        let (f, lower, upper) = (*f, *lower, *upper);
+        let shift = sub.rows * d - y.rows();
         let row_lower = p.rows().lower + shift;
         let row_upper = p.rows().upper + shift;
-        qp.update_linear(&f, &lower, &upper, &row_lower, &row_upper)
+        qp.update_linear(sub.grad, sub.lower, sub.upper, &row_lower, &row_upper)
             .ok()?;
         (qp.solve() == qp::Status::Solved).then(|| *qp.solution())
     }
 
-    /// A Gauss–Newton step on the squared violation, bounds only. `None` if
-    /// it does not reduce the violation by at least 1 %.
+    /// A Gauss–Newton step on the squared violation within the step bounds
+    /// of `sub`. `None` if it does not reduce the violation by at least 1 %.
     fn restore<P: Nlp<T, N, M>>(
         &mut self,
         p: &mut P,
         x: &P::Point,
-        jr: &SMatrix<T, M, N>,
-        lower: &SVector<T, N>,
-        upper: &SVector<T, N>,
+        sub: &Linearisation<'_, T, N, M>,
     ) -> Result<Option<P::Point>, Error> {
         let rows = p.rows();
         let c = x.rows();
@@ -556,7 +573,7 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
             let below = rows.lower[i] - c[i];
             let above = c[i] - rows.upper[i];
             if below > T::zero() || above > T::zero() {
-                g.set_row(i, &jr.row(i));
+                g.set_row(i, &sub.rows.row(i));
                 r[i] = if below > T::zero() { -below } else { above };
             }
         }
@@ -566,8 +583,14 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         h += SMatrix::<T, N, N>::identity() * damp;
         let f = g.transpose() * r;
         let free = SVector::repeat(inf::<T>());
+        let least_squares = Linearisation {
+            grad: &f,
+            rows: &SMatrix::zeros(),
+            lower: sub.lower,
+            upper: sub.upper,
+        };
         self.reset();
-        let d = match self.subproblem(&h, &f, lower, upper, &SMatrix::zeros(), &(-free), &free) {
+        let d = match self.subproblem(&h, &least_squares, &(-free), &free) {
             (qp::Status::Solved, Some(qp)) => Some(*qp.solution()),
             _ => None,
         };
@@ -586,6 +609,15 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         }
         Ok(None)
     }
+}
+
+/// The linear terms of an iteration's QP subproblem: `∇f`, the rows'
+/// Jacobian `G` and the step bounds (the joint bounds and the trust box).
+struct Linearisation<'a, T, const N: usize, const M: usize> {
+    grad: &'a SVector<T, N>,
+    rows: &'a SMatrix<T, M, N>,
+    lower: &'a SVector<T, N>,
+    upper: &'a SVector<T, N>,
 }
 
 /// The minimiser `−H⁻¹ g` of `½ dᵀ H d + gᵀ d` if `H` is positive definite
