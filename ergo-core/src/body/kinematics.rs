@@ -278,7 +278,17 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
     /// The state of `model` in the zero posture, to be [`update`](Self::update)d
     /// every control cycle.
     pub fn new(model: &'m BodyModel<T, N>) -> Self {
-        let mut kin = Self {
+        let mut kin = Self::unposed(model);
+        kin.forward(&SVector::zeros());
+        kin
+    }
+
+    /// [`Kinematics::new`] without its forward pass: a workspace that is
+    /// [`update`](Self::update)d before it is read (an update overwrites
+    /// everything the forward pass computes). Until then it describes no
+    /// posture: every link pose is the base's, the mass moments are zero.
+    pub(crate) fn unposed(model: &'m BodyModel<T, N>) -> Self {
+        Self {
             model,
             base_rotation: Matrix3::identity(),
             base_position: Vector3::zeros(),
@@ -290,9 +300,7 @@ impl<'m, T: Real, const N: usize> Kinematics<'m, T, N> {
             com: Vector3::zeros(),
             com_arm: Vector3::zeros(),
             q: SVector::zeros(),
-        };
-        kin.forward(&SVector::zeros());
-        kin
+        }
     }
 
     /// The forward pass for a new posture, in place: every link pose and

@@ -114,7 +114,8 @@ impl<T: Real, const N: usize, const M: usize> Frame<T, N, M> {
         start: &Posture<T, N>,
     ) -> Result<(Self, Workspace<'m, T, N>), Error> {
         problem.validate()?;
-        let kin = Kinematics::compute(problem.model, start)?;
+        let mut kin = Kinematics::unposed(problem.model);
+        kin.update(start)?;
         let (anchor_side, other) = match problem.stance {
             Stance::Single(s) => (s, None),
             Stance::Double => (Side::Right, Some(Side::Left)),
@@ -159,24 +160,23 @@ impl<T: Real, const N: usize, const M: usize> Frame<T, N, M> {
 }
 
 /// The kinematic workspaces of an [`Evaluator`]: the body's and, with a
-/// capacity, the arm's.
+/// capacity, the arm's. Every evaluation poses them before it reads them.
 pub(super) struct Workspace<'m, T, const N: usize> {
     kin: Kinematics<'m, T, N>,
     arm: Option<Kinematics<'m, T, ARM_JOINTS>>,
 }
 
 impl<'m, T: Real, const N: usize> Workspace<'m, T, N> {
-    /// Fresh workspaces for `problem`: a forward pass of the body and, with
-    /// a capacity, of the arm.
+    /// Workspaces for `problem`, no forward pass.
     pub(super) fn new(problem: &Problem<'m, T, N>) -> Self {
-        Self::with(problem, Kinematics::new(problem.model))
+        Self::with(problem, Kinematics::unposed(problem.model))
     }
 
-    /// The body's workspace `kin` and a fresh one of the arm.
+    /// The body's workspace `kin` and one of the arm.
     fn with(problem: &Problem<'m, T, N>, kin: Kinematics<'m, T, N>) -> Self {
         Self {
             kin,
-            arm: problem.capacity.map(|c| Kinematics::new(c.model)),
+            arm: problem.capacity.map(|c| Kinematics::unposed(c.model)),
         }
     }
 }

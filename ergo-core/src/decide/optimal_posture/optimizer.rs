@@ -325,10 +325,10 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
     }
 
     /// Begins optimising `problem` from `start` (validates, evaluates the
-    /// start, sets the weights and the feet): one evaluation and the forward
-    /// passes of the feet and of the kinematic workspaces, no QP. Replaces any optimisation in progress. The budget is
-    /// that of [`Optimizer::solve`]; the optimisation then proceeds by
-    /// [`Optimizer::resume`].
+    /// start, sets the weights and the feet): one forward pass for the feet
+    /// and one evaluation, no QP. Replaces any optimisation in progress. The
+    /// budget is that of [`Optimizer::solve`]; the optimisation then
+    /// proceeds by [`Optimizer::resume`].
     pub fn begin(
         &mut self,
         problem: &Problem<'_, T, N>,
@@ -406,10 +406,9 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
     /// iteration; and solves at most 4 QPs (the subproblem and three
     /// corrections, or the subproblem and a restoration). So a call with
     /// `budget = k` costs at most `k (N + B + 5)` evaluations and `4k`
-    /// QPs, plus setting up the kinematic workspaces (one forward pass of
-    /// the body and, with a capacity, of the arm) and, in the call that
-    /// returns [`Progress::Done`], one more forward pass for the
-    /// solution's posture.
+    /// QPs, plus one forward pass for the solution's posture in the call
+    /// that returns [`Progress::Done`] (setting up the kinematic workspaces
+    /// costs none).
     pub fn resume(
         &mut self,
         problem: &Problem<'_, T, N>,

@@ -385,16 +385,16 @@ pub enum Kind {
 
 /// The values of a [`Problem`] (all but what it borrows, and the seeds'
 /// count), compared by [`Optimizer::resume`](super::Optimizer::resume) to
-/// catch a changed problem.
+/// catch a changed problem. The per-joint values are plain arrays, which
+/// compare in a simple loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Signature<T, const N: usize> {
     hand: Side,
     tool: Tool<T>,
     stance: Stance,
     env: Environment<T>,
-    lower: SVector<T, N>,
-    upper: SVector<T, N>,
-    limits: TorqueLimits<T, N>,
+    /// `q_L`, `q_U`, and `Γ_max` of positive and of negative torques.
+    joints: [[T; N]; 4],
     cop_margin: T,
     part_box: Option<PartBox<T>>,
     orientation: Option<HandOrientation<T>>,
@@ -409,9 +409,12 @@ impl<T: Real, const N: usize> Problem<'_, T, N> {
             tool: self.tool,
             stance: self.stance,
             env: self.env,
-            lower: self.lower,
-            upper: self.upper,
-            limits: self.limits,
+            joints: [
+                self.lower.into(),
+                self.upper.into(),
+                self.limits.positive.into(),
+                self.limits.negative.into(),
+            ],
             cop_margin: self.cop_margin,
             part_box: self.part_box,
             orientation: self.orientation,
