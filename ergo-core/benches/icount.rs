@@ -131,14 +131,32 @@ fn run_qp<T: Real>(kernel: &str) {
     }
 }
 
-const POSTURE: [&str; 6] = [
+const POSTURE: [&str; 8] = [
     "sagittal_cold",
     "sagittal_cold_3_seeds",
     "sagittal_warm",
+    "sagittal_cold_resumed",
     "whole_body_cold",
     "whole_body_warm",
+    "whole_body_cold_resumed",
     "report",
 ];
+
+/// A cold optimisation spread over calls: `begin`, then `resume` with one
+/// SQP iteration per call (a control cycle's share) until it is done.
+fn cold_resumed<T: Real, const N: usize, const M: usize>(
+    opt: &mut ergo_core::decide::optimal_posture::Optimizer<T, N, M>,
+    p: &ergo_core::decide::optimal_posture::Problem<'_, T, N>,
+    start: &ergo_core::body::kinematics::Posture<T, N>,
+) -> ergo_core::decide::optimal_posture::Solution<T, N> {
+    use ergo_core::decide::optimal_posture::{Progress, Start};
+    opt.begin(p, start, Start::Cold).expect("begin");
+    loop {
+        if let Progress::Done(s) = opt.resume(p, 1).expect("resume") {
+            return s;
+        }
+    }
+}
 
 fn run_posture<T: Real>(kernel: &str) {
     use ergo_core::body::presets::{sagittal, whole_body};
@@ -159,8 +177,14 @@ fn run_posture<T: Real>(kernel: &str) {
             let _ = cold(&mut opt, &plain, &s.start);
             let _ = measure(|| warm(&mut opt, &plain, black_box(&s.moved)));
         }
+        "sagittal_cold_resumed" => {
+            let _ = measure(|| cold_resumed(&mut opt, &plain, black_box(&s.start)));
+        }
         "whole_body_cold" => {
             let _ = measure(|| cold(&mut wopt, &whole, black_box(&w.start)));
+        }
+        "whole_body_cold_resumed" => {
+            let _ = measure(|| cold_resumed(&mut wopt, &whole, black_box(&w.start)));
         }
         "whole_body_warm" => {
             let _ = cold(&mut wopt, &whole, &w.start);
