@@ -655,6 +655,7 @@ impl Worker {
 
     /// The target posture: the SQP solve of the module docs, warm-started
     /// from the previous target.
+    #[inline(never)]
     fn solve(
         &mut self,
         preferred: &SVector<f64, N>,
