@@ -106,9 +106,9 @@ fn inf<T: Real>() -> T {
 }
 
 impl<T: Real, const N: usize, const M: usize> Frame<T, N, M> {
-    /// Validates `problem` and fixes the feet and the rows of the worker
-    /// standing as in `start`, no weights yet; with the workspaces for
-    /// `problem`, the body's from that forward pass.
+    /// Validates `problem` and fixes the base pose, the feet and the rows of
+    /// the worker standing as in `start` (one forward pass), no weights
+    /// yet; with the workspaces for `problem`, the body's posed in `start`.
     pub(super) fn new<'m>(
         problem: &Problem<'m, T, N>,
         start: &Posture<T, N>,
