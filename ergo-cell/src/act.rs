@@ -34,7 +34,11 @@ pub(crate) struct Arm<T: Real> {
     clock: T,
     q_prev: Option<SVector<T, R>>,
     qd: SVector<T, R>,
-    q_null: SVector<T, R>,
+    /// The null-space rest posture when the trajectory started, and the
+    /// goal's: the rest posture moves from one to the other along the
+    /// trajectory's quintic.
+    null_from: SVector<T, R>,
+    null_to: SVector<T, R>,
     /// The pose the impedance pulled to in the last step.
     desired: Isometry3<T>,
 }
@@ -52,7 +56,8 @@ impl<T: Real> Arm<T> {
             clock: T::zero(),
             q_prev: None,
             qd: SVector::zeros(),
-            q_null: *q0,
+            null_from: *q0,
+            null_to: *q0,
             desired,
         })
     }
@@ -126,33 +131,48 @@ impl<T: Real> Arm<T> {
             desired_twist: &twist,
             q: &m.q,
             qd: &self.qd,
-            q_null: &self.q_null,
+            q_null: &self.rest_posture(),
         })?;
         self.desired = desired;
         Ok(Some(out.torque))
     }
 
+    /// The null-space rest posture now: moved from the one at the
+    /// trajectory's start to the goal's by the trajectory's progress, so a
+    /// new goal adds no step to the null-space torque.
+    fn rest_posture(&self) -> SVector<T, R> {
+        match &self.trajectory {
+            Some(t) => self.null_from + (self.null_to - self.null_from) * t.progress(self.clock),
+            None => self.null_to,
+        }
+    }
+
     /// A quintic from where the trajectory is now to `goal` under the speed
-    /// limits, and the goal's joint posture (inverse kinematics from the
-    /// measured one) as the null-space rest posture when the IK converges.
+    /// limits; the rest posture moves from where it is now to the goal's
+    /// joint posture (inverse kinematics from the measured one) when the IK
+    /// converges, else stays.
     fn start_trajectory(&mut self, goal: &Isometry3<T>, m: &Measured<T>) -> Result<(), Error> {
         let from = match &self.trajectory {
             Some(t) => t.sample(self.clock).pose,
             None => m.tcp,
         };
         let s = &self.settings;
-        self.trajectory = Some(PoseTrajectory::with_speed_limits(
+        let trajectory = PoseTrajectory::with_speed_limits(
             from,
             *goal,
             s.linear_speed,
             s.angular_speed,
             s.min_duration,
-        )?);
-        self.clock = T::zero();
+        )?;
         let ik = self.robot.inverse_kinematics(goal, &m.q, &s.ik)?;
-        if ik.status == IkStatus::Converged {
-            self.q_null = ik.q;
-        }
+        self.null_from = self.rest_posture();
+        self.null_to = if ik.status == IkStatus::Converged {
+            ik.q
+        } else {
+            self.null_from
+        };
+        self.trajectory = Some(trajectory);
+        self.clock = T::zero();
         Ok(())
     }
 }

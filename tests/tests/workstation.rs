@@ -158,6 +158,9 @@ fn the_whole_cycle_reduces_the_overloading() {
     assert!(capacity >= 0.8 - 1e-6);
     within_safety_limits(&o);
     assert_eq!(o.links.fri.hold_invalid, 0);
+    // A new goal moves the null-space rest posture along the trajectory, so
+    // the torques stay well inside the limits: nothing is clamped.
+    assert_eq!(o.links.fri.clamped, 0, "{:?}", o.links.fri);
     insta::assert_snapshot!(snapshot(&o));
 }
 

@@ -195,6 +195,12 @@ impl<T: Real> PoseTrajectory<T> {
         self.quintic.duration()
     }
 
+    /// The progress `s(t) ∈ [0, 1]` of the quintic at time `t`, for what
+    /// moves along with the pose (e.g. a null-space rest posture).
+    pub fn progress(&self, t: T) -> T {
+        self.quintic.sample(t).s
+    }
+
     /// The start pose.
     pub fn start(&self) -> &Isometry3<T> {
         &self.start

@@ -48,7 +48,7 @@ pub(crate) const DIGEST: Digest<'static> = Digest {
             },
         },
         Change {
-            step: 1652,
+            step: 1653,
             to: State {
                 phase: Phase::CoManipulation,
                 step: Step::Approaching,
@@ -56,21 +56,21 @@ pub(crate) const DIGEST: Digest<'static> = Digest {
         },
     ],
     plans: &[Finished {
-        step: 1652,
+        step: 1653,
         hand: Side::Right,
         status: Status::Converged,
         target: true,
-        iterations: 44,
-        steps: 22,
-        objective: 0x4123c7c4,
+        iterations: 45,
+        steps: 23,
+        objective: 0x4123c78a,
     }],
     torques: Tally {
         count: 1675,
-        hash: 0xa60206ef2d9578e6,
+        hash: 0xc43a6807f253c198,
     },
     holds: 25,
     overloading: Tally {
         count: 1499,
-        hash: 0xea76638c60a4a1c7,
+        hash: 0x0f71006eb34e6f1e,
     },
 };

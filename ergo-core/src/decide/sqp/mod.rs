@@ -345,10 +345,11 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
             lower: &step_lower,
             upper: &step_upper,
         };
-        // Without rows the subproblem has bounds only: its Newton step, if
-        // inside them, is its solution, without the active-set QP.
+        // Without rows the subproblem has bounds only: its Newton step,
+        // shortened to the trust radius, is the step while it stays inside
+        // the bounds, without the active-set QP.
         let newton = if p.rows().len == 0 {
-            newton_step(&h, &grad, &step_lower, &step_upper)
+            newton_step(&h, &grad, radius, &step_lower, &step_upper)
         } else {
             None
         };
@@ -620,15 +621,26 @@ struct Linearisation<'a, T, const N: usize, const M: usize> {
     upper: &'a SVector<T, N>,
 }
 
-/// The minimiser `−H⁻¹ g` of `½ dᵀ H d + gᵀ d` if `H` is positive definite
-/// and it lies within `[lower, upper]`.
+/// The minimiser `d = −H⁻¹ g` of `½ dᵀ H d + gᵀ d` if `H` is positive
+/// definite, scaled by `min(1, radius / ‖d‖∞)`, if that lies within
+/// `[lower, upper]`. Scaling keeps the direction of the step where clipping
+/// it to the trust box would not: for a damped least squares with a pull
+/// toward a seed (the IKs) the step then follows Buss (2004, §5), whose
+/// clipped steps can wander to a far solution of a redundant chain.
 fn newton_step<T: Real, const N: usize>(
     h: &SMatrix<T, N, N>,
     g: &SVector<T, N>,
+    radius: T,
     lower: &SVector<T, N>,
     upper: &SVector<T, N>,
 ) -> Option<SVector<T, N>> {
     let d = Cholesky::new(h)?.solve(&(-g));
+    let longest = d.amax();
+    let d = if longest > radius {
+        d * (radius / longest)
+    } else {
+        d
+    };
     (0..N)
         .all(|i| d[i] >= lower[i] && d[i] <= upper[i])
         .then_some(d)
