@@ -683,7 +683,7 @@ impl Worker {
         };
         let start = reduced(&self.goal).zip_zip_map(&lower, &upper, |u, l, h| u.clamp(l, h));
         let x0 = reach.evaluate(&start)?;
-        let out = self.sqp.solve(&mut reach, x0, IK_ITERATIONS)?;
+        let out = self.sqp.solve(&mut reach, x0, IK_ITERATIONS);
         Ok(reach.posture(&out.x.u))
     }
 

@@ -2,7 +2,8 @@
 //! solutions, one per status: bounds only (the Newton step and, at an
 //! active bound, the QP), a linear and a curved constraint, an infeasible
 //! pair of rows, a spent budget; a run split over calls takes the same
-//! iterates; bad settings are refused by name.
+//! iterates; trial points the model cannot evaluate are rejected steps,
+//! not errors; bad settings are refused by name.
 
 use ergo_core::decide::qp;
 use ergo_core::decide::sqp::{Hessian, Iterate, Nlp, Rows, Settings, Sqp, Status};
@@ -24,6 +25,8 @@ enum Kind {
 
 struct Toy {
     kind: Kind,
+    /// The model cannot be evaluated where `q₀` exceeds this.
+    refuse_beyond: f64,
     lower: Vector2<f64>,
     upper: Vector2<f64>,
     rows: Rows<f64, 2>,
@@ -60,6 +63,7 @@ impl Toy {
         }
         Self {
             kind,
+            refuse_beyond: f64::INFINITY,
             lower: Vector2::repeat(-2.0),
             upper: Vector2::repeat(2.0),
             rows,
@@ -85,6 +89,9 @@ impl Nlp<f64, 2, 2> for Toy {
 
     fn evaluate(&mut self, q: &Vector2<f64>) -> Result<Point, Error> {
         self.evaluations += 1;
+        if q.x > self.refuse_beyond {
+            return Err(Error::NotConverged);
+        }
         let c = match self.kind {
             Kind::Rosenbrock => Vector2::zeros(),
             Kind::Circle => Vector2::new(q.norm_squared(), 0.0),
@@ -156,7 +163,7 @@ fn solve(
 ) -> ergo_core::decide::sqp::Outcome<f64, Point> {
     let mut sqp = Sqp::new(settings(hessian)).expect("settings");
     let x0 = toy.evaluate(&SVector::from(q0)).expect("x0");
-    sqp.solve(toy, x0, cap).expect("solve")
+    sqp.solve(toy, x0, cap)
 }
 
 #[test]
@@ -239,7 +246,7 @@ fn a_run_split_over_calls_takes_the_same_iterates() {
         let out = loop {
             calls += 1;
             assert!(calls <= 100);
-            if let Some(out) = sqp.step(&mut toy, &mut run, 1).expect("step") {
+            if let Some(out) = sqp.step(&mut toy, &mut run, 1) {
                 break out;
             }
             assert_eq!(run.iterations(), calls);
@@ -269,4 +276,26 @@ fn bad_settings_are_refused_by_name() {
     let mut rows = Rows::<f64, 1>::new();
     rows.push(0.0, 1.0).expect("row");
     assert_eq!(rows.push(0.0, 1.0), Err(Error::Capacity { capacity: 1 }));
+}
+
+#[test]
+fn trial_points_the_model_cannot_evaluate_are_rejected_steps() {
+    // Rosenbrock's minimum (1, 1) lies where the model fails: the iterates
+    // stay where it can be evaluated and the run ends in a status.
+    for hessian in [Hessian::Model, Hessian::Bfgs] {
+        let mut toy = Toy::new(Kind::Rosenbrock);
+        toy.refuse_beyond = 0.5;
+        let out = solve(&mut toy, hessian, [-1.2, 1.0], 200);
+        assert!(out.x.q.x <= 0.5, "{:?}", out.x.q);
+        assert!(
+            matches!(
+                out.status,
+                Status::Stalled | Status::Converged | Status::BudgetExhausted
+            ),
+            "{:?}",
+            out.status
+        );
+        // It got as far as the model allows: close to the valley at q₀ = 0.5.
+        assert!(out.x.q.x > 0.3, "{:?} {:?}", out.x.q, out.status);
+    }
 }

@@ -359,7 +359,7 @@ impl<T: Real> Iiwa14<T> {
         let mut problem = Ik::new(self, target, seed, settings);
         let mut sqp = Sqp::new(settings.sqp())?;
         let x0 = problem.evaluate(&seed)?;
-        let out = sqp.solve(&mut problem, x0, settings.max_iterations)?;
+        let out = sqp.solve(&mut problem, x0, settings.max_iterations);
         let status = match out.status {
             _ if problem.solved(&out.x) => IkStatus::Converged,
             Status::BudgetExhausted => IkStatus::MaxIterations,

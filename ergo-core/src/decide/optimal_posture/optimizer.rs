@@ -500,7 +500,7 @@ impl<T: Real, const N: usize, const M: usize> Optimizer<T, N, M> {
                 }
             };
             let done = current.iterations();
-            let outcome = self.sqp.step(&mut ev, current, budget - spent)?;
+            let outcome = self.sqp.step(&mut ev, current, budget - spent);
             spent += current.iterations() - done;
             let Some(o) = outcome else {
                 return Ok(Progress::Running);

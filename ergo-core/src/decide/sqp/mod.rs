@@ -275,39 +275,40 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         problem: &mut P,
         x0: P::Point,
         cap: usize,
-    ) -> Result<Outcome<T, P::Point>, Error> {
+    ) -> Outcome<T, P::Point> {
         let mut run = self.begin(x0, cap);
         loop {
-            if let Some(outcome) = self.step(problem, &mut run, usize::MAX)? {
-                return Ok(outcome);
+            if let Some(outcome) = self.step(problem, &mut run, usize::MAX) {
+                return outcome;
             }
         }
     }
 
     /// At most `budget` iterations of `run` on `problem` (the problem it
-    /// began on); `Some` when the run ended. An `Err` comes only from the
-    /// problem's evaluations.
+    /// began on); `Some` when the run ended. The outcome is always a
+    /// status: a trial point the problem cannot evaluate is a rejected
+    /// step, an iterate it cannot linearise [`Status::NumericalError`].
     pub fn step<P: Nlp<T, N, M>>(
         &mut self,
         problem: &mut P,
         run: &mut Run<T, P::Point, N, M>,
         budget: usize,
-    ) -> Result<Option<Outcome<T, P::Point>>, Error> {
+    ) -> Option<Outcome<T, P::Point>> {
         let mut spent = 0;
         loop {
             if problem.solved(&run.x) {
-                return Ok(Some(self.finish(problem, run, Status::Converged)));
+                return Some(self.finish(problem, run, Status::Converged));
             }
             if run.iterations >= run.cap {
-                return Ok(Some(self.finish(problem, run, Status::BudgetExhausted)));
+                return Some(self.finish(problem, run, Status::BudgetExhausted));
             }
             if spent == budget {
-                return Ok(None);
+                return None;
             }
             spent += 1;
             run.iterations += 1;
-            if let Some(status) = self.iteration(problem, run)? {
-                return Ok(Some(self.finish(problem, run, status)));
+            if let Some(status) = self.iteration(problem, run) {
+                return Some(self.finish(problem, run, status));
             }
         }
     }
@@ -317,7 +318,7 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         &mut self,
         p: &mut P,
         run: &mut Run<T, P::Point, N, M>,
-    ) -> Result<Option<Status>, Error> {
+    ) -> Option<Status> {
         let s = self.settings;
         let x = &run.x;
         let (viol, max_viol) = p.rows().violation(x.rows());
@@ -327,7 +328,11 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
             run.best = Some((f, *x));
         }
         let fresh = run.memory.is_none() || s.hessian == Hessian::Model;
-        let (grad, jr) = p.linearise(x, fresh.then_some(&mut self.model))?;
+        // The iterate was evaluated: a model that cannot linearise it there
+        // broke down numerically.
+        let Ok((grad, jr)) = p.linearise(x, fresh.then_some(&mut self.model)) else {
+            return Some(Status::NumericalError);
+        };
         let h = match &mut run.memory {
             Some(m) if !fresh => {
                 m.update(&grad, &jr);
@@ -380,22 +385,22 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
                 match solved {
                     qp::Status::Solved if met => d,
                     _ if solved == qp::Status::Infeasible || !feasible => {
-                        return match self.restore(p, x, &sub)? {
+                        return match self.restore(p, x, &sub) {
                             Some(y) => {
                                 run.x = y;
-                                Ok(None)
+                                None
                             }
-                            None => Ok(Some(Status::Infeasible)),
+                            None => Some(Status::Infeasible),
                         };
                     }
-                    _ => return Ok(Some(Status::NumericalError)),
+                    _ => return Some(Status::NumericalError),
                 }
             }
         };
         let decrease = -grad.dot(&d);
         let flat = decrease.abs() <= s.optimality_tolerance * (T::one() + f.abs());
         if feasible && (d.amax() <= s.step_tolerance || flat) {
-            return Ok(Some(Status::Converged));
+            return Some(Status::Converged);
         }
         let mut lambda = SVector::<T, M>::zeros();
         if let (None, Some(qp)) = (newton, &self.qp) {
@@ -408,7 +413,7 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         }
         let merit = f + run.rho * viol;
         let slope = grad.dot(&d) - run.rho * viol;
-        match self.line_search(p, x, &d, &sub, merit, slope, run.rho)? {
+        match self.line_search(p, x, &d, &sub, merit, slope, run.rho) {
             Some((y, alpha)) => {
                 if s.hessian == Hessian::Bfgs {
                     let step = *y.q() - q;
@@ -417,9 +422,9 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
                 }
                 run.radius = next_radius(radius, d.amax(), alpha, &s);
                 run.x = y;
-                Ok(None)
+                None
             }
-            None => Ok(Some(Status::Stalled)),
+            None => Some(Status::Stalled),
         }
     }
 
@@ -495,7 +500,9 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
 
     /// Armijo backtracking on the ℓ1 merit function, after up to
     /// [`CORRECTIONS`] second-order corrections of a rejected full step
-    /// (Nocedal & Wright §18.3), each from the last corrected step.
+    /// (Nocedal & Wright §18.3), each from the last corrected step. A trial
+    /// point the problem cannot evaluate is rejected like one that does not
+    /// decrease the merit.
     #[allow(clippy::too_many_arguments)]
     fn line_search<P: Nlp<T, N, M>>(
         &mut self,
@@ -506,7 +513,7 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         merit: T,
         slope: T,
         rho: T,
-    ) -> Result<Option<(P::Point, T)>, Error> {
+    ) -> Option<(P::Point, T)> {
         let c1: T = real(1e-4);
         let accepts = |p: &P, y: &P::Point, alpha: T| {
             let (viol, _) = p.rows().violation(y.rows());
@@ -514,7 +521,7 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         };
         let mut y = trial(p, x.q(), d)?;
         if accepts(p, &y, T::one()) {
-            return Ok(Some((y, T::one())));
+            return Some((y, T::one()));
         }
         // Corrections correct the rows' linearisation: none without rows.
         let corrections = if p.rows().len == 0 { 0 } else { CORRECTIONS };
@@ -523,21 +530,24 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
             let Some(d2) = self.correction(p, &y, &step, sub) else {
                 break;
             };
-            y = trial(p, x.q(), &d2)?;
-            step = d2;
+            let Some(corrected) = trial(p, x.q(), &d2) else {
+                break;
+            };
+            (y, step) = (corrected, d2);
             if accepts(p, &y, T::one()) {
-                return Ok(Some((y, T::one())));
+                return Some((y, T::one()));
             }
         }
         let mut alpha = T::one();
         for _ in 0..self.settings.max_backtracks {
             alpha *= real(0.5);
-            let y = trial(p, x.q(), &(d * alpha))?;
-            if accepts(p, &y, alpha) {
-                return Ok(Some((y, alpha)));
+            if let Some(y) = trial(p, x.q(), &(d * alpha))
+                && accepts(p, &y, alpha)
+            {
+                return Some((y, alpha));
             }
         }
-        Ok(None)
+        None
     }
 
     /// The second-order correction step: the last QP with row bounds
@@ -565,7 +575,7 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         p: &mut P,
         x: &P::Point,
         sub: &Linearisation<'_, T, N, M>,
-    ) -> Result<Option<P::Point>, Error> {
+    ) -> Option<P::Point> {
         let rows = p.rows();
         let c = x.rows();
         let mut g = SMatrix::<T, M, N>::zeros();
@@ -596,19 +606,17 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
             _ => None,
         };
         self.reset();
-        let Some(d) = d else {
-            return Ok(None);
-        };
+        let d = d?;
         let mut alpha = T::one();
         for _ in 0..=self.settings.max_backtracks {
-            let y = trial(p, x.q(), &(d * alpha))?;
-            let (after, _) = p.rows().violation(y.rows());
-            if after < before * real(0.99) {
-                return Ok(Some(y));
+            if let Some(y) = trial(p, x.q(), &(d * alpha))
+                && p.rows().violation(y.rows()).0 < before * real(0.99)
+            {
+                return Some(y);
             }
             alpha *= real(0.5);
         }
-        Ok(None)
+        None
     }
 }
 
@@ -647,13 +655,14 @@ fn newton_step<T: Real, const N: usize>(
 }
 
 /// The problem evaluated at `q + d`, clamped into the bounds (the QP meets
-/// them only to its tolerance).
+/// them only to its tolerance); `None` where the problem cannot evaluate it
+/// (a numerical breakdown of its model there: the trial is rejected).
 fn trial<T: Real, const N: usize, const M: usize, P: Nlp<T, N, M>>(
     p: &mut P,
     q: &SVector<T, N>,
     d: &SVector<T, N>,
-) -> Result<P::Point, Error> {
+) -> Option<P::Point> {
     let (lower, upper) = (p.lower(), p.upper());
     let next = SVector::from_fn(|i, _| (q[i] + d[i]).clamp(lower[i], upper[i]));
-    p.evaluate(&next)
+    p.evaluate(&next).ok()
 }
