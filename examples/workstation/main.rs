@@ -146,7 +146,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         } else {
             real_time::run(&s)?
         };
-        report::print(&o);
+        report::print(&o, a.virtual_time);
         outcomes.push((s, o));
     }
     if outcomes.len() > 1 {

@@ -33,8 +33,8 @@ pub fn decrease(before: f64, after: f64) -> f64 {
     }
 }
 
-/// The per-run report.
-pub fn print(o: &Outcome) {
+/// The per-run report; `virtual_time` says how the run was clocked.
+pub fn print(o: &Outcome, virtual_time: bool) {
     println!("state transitions:");
     for t in &o.log.transitions {
         println!(
@@ -113,7 +113,11 @@ pub fn print(o: &Outcome) {
     println!(
         "\nthe cell's cost per cycle (its step: observe + decide + act, no I/O; share of the 2 ms cycle)"
     );
-    println!("as run (in real time: sharing the cores with the simulators' threads):");
+    if virtual_time {
+        println!("as run (in virtual time: the simulators stepped in turn on the same thread):");
+    } else {
+        println!("as run (in real time: sharing the cores with the simulators' threads):");
+    }
     print_costs(&o.log.costs);
     println!("the same inputs replayed through a fresh cell, alone:");
     print_costs(&o.replayed);
