@@ -367,6 +367,17 @@ pub mod random_qp {
         pub x: SVector<f64, N>,
     }
 
+    impl<const N: usize, const M: usize> RandomQp<N, M> {
+        /// The same problem with its objective times `factor` (`H` and `f`):
+        /// the same solution, multipliers times `factor`. With `1 / κ` the
+        /// eigenvalues of `H` span `[1/κ, 1]` instead of `[1, κ]`.
+        pub fn scaled(mut self, factor: f64) -> Self {
+            self.h *= factor;
+            self.f *= factor;
+            self
+        }
+    }
+
     /// An orthogonal matrix: Gram–Schmidt (twice, for accuracy) of a Gaussian one.
     fn orthogonal<const N: usize>(rng: &mut Rng) -> SMatrix<f64, N, N> {
         let mut q = SMatrix::<f64, N, N>::from_fn(|_, _| rng.normal());

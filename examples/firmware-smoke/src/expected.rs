@@ -48,7 +48,7 @@ pub(crate) const DIGEST: Digest<'static> = Digest {
             },
         },
         Change {
-            step: 1653,
+            step: 1652,
             to: State {
                 phase: Phase::CoManipulation,
                 step: Step::Approaching,
@@ -56,17 +56,17 @@ pub(crate) const DIGEST: Digest<'static> = Digest {
         },
     ],
     plans: &[Finished {
-        step: 1653,
+        step: 1652,
         hand: Side::Right,
         status: Status::Converged,
         target: true,
-        iterations: 45,
-        steps: 23,
-        objective: 0x4123c78a,
+        iterations: 44,
+        steps: 22,
+        objective: 0x4123c7a3,
     }],
     torques: Tally {
         count: 1675,
-        hash: 0xc43a6807f253c198,
+        hash: 0x79621bc01a23f58f,
     },
     holds: 25,
     overloading: Tally {

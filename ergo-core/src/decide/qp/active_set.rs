@@ -6,7 +6,7 @@ use nalgebra::SVector;
 
 use crate::Real;
 
-use super::{Info, QpSolver, Status};
+use super::{Constraint, Info, QpSolver, Status};
 
 impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// One solve from the current working set; `spent` iterations count
@@ -19,7 +19,6 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         };
         let mut x_prev = self.x;
         let mut status = Status::MaxProximalIterations;
-        let mut last_step = T::zero();
         let outer = if self.eps > T::zero() {
             self.settings.max_proximal_iterations
         } else {
@@ -27,7 +26,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         };
         for k in 0..outer {
             info.proximal_iterations = k + 1;
-            let f = self.f - x_prev * self.eps;
+            let f = self.scaled.f - x_prev * self.eps;
             let inner = self.solve_inner(&f, &mut info.iterations);
             if inner != Status::Solved {
                 status = inner;
@@ -37,18 +36,66 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 status = Status::Solved;
                 break;
             }
-            let step = (self.x - x_prev).amax();
+            let step = self.x - x_prev;
             x_prev = self.x;
-            if self.proximal_settled(k, step, last_step) {
-                status = Status::Solved;
+            if let Some(end) = self.proximal_outcome(&step) {
+                status = end;
                 break;
             }
-            last_step = step;
         }
         info.working_set = self.len;
+        self.solution = self.held_at_bounds(self.scaling.unscale(&self.x));
         info.status = self.checked(status, &mut info);
         self.info = info;
         info.status
+    }
+
+    /// `x` with every bound of the working set exactly at its value: the
+    /// working set holds them as equalities, which `x = R⁻¹ u` meets only to
+    /// rounding (2e-6 at a 2e10 condition number).
+    fn held_at_bounds(&self, mut x: SVector<T, N>) -> SVector<T, N> {
+        for &(c, sign, _) in &self.ws[..self.len] {
+            if let Constraint::Bound(i) = c {
+                x[i] = if sign > T::zero() {
+                    self.upper[i]
+                } else {
+                    self.lower[i]
+                };
+            }
+        }
+        x
+    }
+
+    /// One step of iterative refinement of the optimum `u` on the working
+    /// set: `u = v − v0` cancels when `v0 = R⁻ᵀ f` is large against `u` (a
+    /// far unconstrained minimum pulled back by a constraint loses 1e-6 of
+    /// `u` at `‖v0‖ / ‖u‖ = 1e10`). With the signed residuals `r_i = s_i (b_i
+    /// − m_i·u)` and `(S M_W M_Wᵀ S) y = r` (the kept `LDLᵀ`), `u + Σ y_i
+    /// s_i m_i` meets every working-set constraint again and `λ − y` keeps
+    /// `v = −Σ λ_i s_i m_i`. A non-finite correction is not applied.
+    fn refined(&mut self, u: SVector<T, N>) -> SVector<T, N> {
+        let n = self.len;
+        let mut r = SVector::<T, N>::zeros();
+        for i in 0..n {
+            let (c, s, _) = self.ws[i];
+            let (lo, hi) = self.bounds(c);
+            let b = if s > T::zero() { hi } else { lo };
+            r[i] = s * (b - self.row_dot(c, &u.data.0[0]));
+        }
+        let y = self.ldl_solve(&r);
+        if !y.iter().all(|v| v.is_finite()) {
+            return u;
+        }
+        let mut refined = u;
+        for i in 0..n {
+            let (c, s, _) = self.ws[i];
+            let w = y[i] * s;
+            for (uk, &mk) in refined.as_mut_slice().iter_mut().zip(self.row(c)) {
+                *uk += w * mk;
+            }
+            self.lambda[i] -= y[i];
+        }
+        refined
     }
 
     /// One strictly convex solve with linear term `f`.
@@ -116,9 +163,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 self.x = self.primal(&u);
             }
             let Some((c, s)) = self.most_violated(&u, tol_p) else {
-                if !self.bounded {
-                    self.x = self.primal(&u);
-                }
+                let u = self.refined(u);
+                self.x = self.primal(&u);
                 return Status::Solved;
             };
             // A dependent constraint gives the dual null direction p (p_j = 1

@@ -58,17 +58,25 @@ pub enum Status {
     /// Not solved yet.
     #[default]
     Unsolved,
-    /// Optimal to the tolerances (after proximal iterations, the final primal
-    /// residual is checked too).
+    /// Optimal: the returned point and multipliers passed the certificate
+    /// (primal feasibility, stationarity, complementarity; see
+    /// [`Settings::certificate_tolerance`](super::Settings::certificate_tolerance)),
+    /// checked on the original data before returning.
     Solved,
     /// No point satisfies the constraints; see
     /// [`QpSolver::infeasible_set`](super::QpSolver::infeasible_set).
     Infeasible,
+    /// The objective falls without bound on the feasible set (dual
+    /// infeasible, possible only for a semidefinite `H`): see
+    /// [`QpSolver::unbounded_direction`](super::QpSolver::unbounded_direction)
+    /// for the certificate.
+    Unbounded,
     /// The iteration cap was reached.
     MaxIterations,
     /// The proximal iterations did not settle within their cap.
     MaxProximalIterations,
-    /// A factorisation broke down (e.g. rounding made a pivot negative).
+    /// A factorisation broke down (e.g. rounding made a pivot negative), a
+    /// value overflowed, or the final point failed its certificate.
     NumericalError,
     /// The last [`QpSolver::edit_rows`](super::QpSolver::edit_rows) or
     /// [`QpSolver::update_row_values`](super::QpSolver::update_row_values)
@@ -92,6 +100,9 @@ pub struct Info<T> {
     pub primal_residual: T,
     /// `‖H x + f + Σ λ a‖∞`, the stationarity residual.
     pub dual_residual: T,
+    /// `max_i |λ_i| |a_iᵀ x − b_i|` over the multipliers, `b_i` the bound
+    /// each one's sign names: complementarity.
+    pub complementarity: T,
     /// `½ xᵀ H x + fᵀ x`.
     pub objective: T,
 }
@@ -105,6 +116,7 @@ impl<T: Real> Default for Info<T> {
             working_set: 0,
             primal_residual: T::zero(),
             dual_residual: T::zero(),
+            complementarity: T::zero(),
             objective: T::zero(),
         }
     }

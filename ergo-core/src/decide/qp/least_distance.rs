@@ -90,13 +90,14 @@ pub(super) fn factor<T: Real, const N: usize>(
     }
 }
 
-/// The rows of `A R⁻¹` for a diagonal `R`, `a_ik / L_kk`, on `A`'s pattern
-/// (into `rows`, transposed; the other entries are left as they are).
-/// Returns how many of the pattern's entries of `A` are non-zero, and
-/// whether they are all finite.
+/// The rows of `Ã R̃⁻¹` for a diagonal `R̃`, `a_ik e_i (d_k / L_kk)` with
+/// `columns[k] = d_k / L_kk`, on `A`'s pattern (into `rows`, transposed;
+/// the other entries are left as they are). Returns how many of the
+/// pattern's entries of `A` are non-zero, and whether they are all finite.
 pub(super) fn pattern_rows<T: Real, const N: usize, const M: usize>(
     a: &SMatrix<T, M, N>,
-    inv_diag: &SVector<T, N>,
+    columns: &SVector<T, N>,
+    e: &SVector<T, M>,
     pattern: &RowPattern<M, N>,
     rows: &mut SMatrix<T, N, M>,
 ) -> (usize, bool) {
@@ -108,7 +109,7 @@ pub(super) fn pattern_rows<T: Real, const N: usize, const M: usize>(
             let x = a.data.0[k][i];
             nonzeros += usize::from(x != T::zero());
             check += x * T::zero();
-            row[k] = x * inv_diag[k];
+            row[k] = x * e[i] * columns[k];
         }
     }
     (nonzeros, check == T::zero())

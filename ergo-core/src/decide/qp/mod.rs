@@ -31,11 +31,19 @@
 //!    constraints of that certificate are reported.
 //! 4. **Semidefinite `H`**: when `H` is not positive definite the solver runs
 //!    proximal-point outer iterations, `H + εI` with the linear term
-//!    `f − ε x_k`, warm-started, until `‖x_{k+1} − x_k‖∞ ≤ τ (1 + ‖x‖∞)`.
-//!    or until a step no longer shrinks (the rounding floor: with ε small,
-//!    `R⁻¹` is large and `x` carries its rounding). Each step is a strictly
-//!    convex QP; the fixed point is a solution of the original problem, so ε
-//!    affects the iteration count, not the accuracy (the stopping test does).
+//!    `f − ε x_k`, warm-started. Each step is a strictly convex QP whose
+//!    optimality makes `ε (x_k − x_{k+1})` the exact stationarity residual
+//!    of `x_{k+1}` on the original problem, so the loop stops when that
+//!    residual is within [`Settings::proximal_tolerance`] (a KKT test, not a
+//!    test on the steps' pattern: LPs take constant steps until a bound
+//!    stops them). A step that is a recession direction of the feasible set
+//!    along which the objective falls proves the problem **unbounded**
+//!    ([`Status::Unbounded`], the direction reported).
+//! 5. **Certificate**: before a solve returns [`Status::Solved`], the point
+//!    and its multipliers are checked on the original data for primal
+//!    feasibility, stationarity and complementarity, absolute plus relative
+//!    to the data's norms ([`Settings::certificate_tolerance`]); a point that
+//!    fails, or anything non-finite, is a [`Status::NumericalError`].
 //!
 //! # Setup
 //!
@@ -102,7 +110,7 @@
 //! | `least_distance.rs` | step 1: the factor of `H`, the rows of `M`, `v0`, `x = R⁻¹ u` |
 //! | `working_set.rs` | `W` and the `LDLᵀ` of `M_W M_Wᵀ`: push, remove, solves |
 //! | `active_set.rs` | steps 2-4: the dual active-set iterations and the proximal loop |
-//! | `termination.rs` | every test that ends a solve, and the residuals of [`Info`] |
+//! | `termination.rs` | every test that ends a solve: optimality, unboundedness, the certificate and the residuals of [`Info`] |
 //! | `dense.rs`, `pattern.rs` | vectorised dense products; the sparse rows' pattern |
 
 use nalgebra::{SMatrix, SVector};
@@ -115,6 +123,7 @@ mod dense;
 mod info;
 mod least_distance;
 mod pattern;
+mod scaling;
 mod settings;
 mod termination;
 mod update;
@@ -124,6 +133,7 @@ pub use info::{Info, QpData, QpError, Status};
 pub use settings::Settings;
 
 use pattern::RowPattern;
+use scaling::{Linear, Scaling};
 
 /// A constraint of the problem.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -148,7 +158,12 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     upper: SVector<T, N>,
     row_lower: SVector<T, M>,
     row_upper: SVector<T, M>,
-    /// `H (+ εI) = L Lᵀ`, `R = Lᵀ`.
+    /// The equilibration `D`, `E`, `c` (see `scaling.rs`); everything below
+    /// but `solution` belongs to the scaled problem.
+    scaling: Scaling<T, N, M>,
+    /// The scaled `f` and bounds.
+    scaled: Linear<T, N, M>,
+    /// `H̃ (+ εI) = L Lᵀ`, `R = Lᵀ`.
     chol: Cholesky<T, N>,
     /// The rows of `M = [R⁻¹; A R⁻¹]` stored as columns, for contiguous
     /// access: `R⁻ᵀ = L⁻¹` (formed only when some bound on `x` is finite,
@@ -195,9 +210,14 @@ pub struct QpSolver<T, const N: usize, const M: usize> {
     l: SMatrix<T, N, N>,
     d_inv: SVector<T, N>,
     lambda: SVector<T, N>,
+    /// The scaled iterate `x̃`.
     x: SVector<T, N>,
+    /// The last solve's `x = D x̃`.
+    solution: SVector<T, N>,
     infeasible: [Constraint; N],
     infeasible_len: usize,
+    /// The unboundedness certificate after [`Status::Unbounded`].
+    ray: SVector<T, N>,
     info: Info<T>,
 }
 
@@ -224,6 +244,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             upper: *upper,
             row_lower: *row_lower,
             row_upper: *row_upper,
+            scaling: Scaling::identity(),
+            scaled: Scaling::identity().linear_data(f, (lower, upper), (row_lower, row_upper)),
             chol: Cholesky::identity(),
             bound_rows: SMatrix::zeros(),
             general_rows: SMatrix::zeros(),
@@ -246,8 +268,10 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             d_inv: SVector::zeros(),
             lambda: SVector::zeros(),
             x: SVector::zeros(),
+            solution: SVector::zeros(),
             infeasible: [Constraint::Bound(0); N],
             infeasible_len: 0,
+            ray: SVector::zeros(),
             info: Info::default(),
         };
         s.update_matrices(h, a)?;
@@ -293,7 +317,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
 
     /// The solution of the last solve.
     pub fn solution(&self) -> &SVector<T, N> {
-        &self.x
+        &self.solution
     }
 
     /// Statistics of the last solve.
@@ -306,21 +330,51 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         &self.infeasible[..self.infeasible_len]
     }
 
+    /// After [`Status::Unbounded`], a direction `d` (`‖d‖∞ = 1`) with `H d =
+    /// 0`, `fᵀ d < 0` and `x + t d` feasible for every `t ≥ 0` from the
+    /// returned (feasible) `x`: the objective falls without bound along it.
+    pub fn unbounded_direction(&self) -> &SVector<T, N> {
+        &self.ray
+    }
+
     /// The multipliers of the final working set: each constraint with its
     /// multiplier, positive at an upper bound, negative at a lower one, such
     /// that `H x + f + Σ λ_i a_i = 0`.
     pub fn multipliers(&self) -> impl Iterator<Item = (Constraint, T)> + '_ {
-        (0..self.len).map(|i| (self.ws[i].0, self.lambda[i] * self.ws[i].1))
+        (0..self.len).map(|i| {
+            let (c, sign, _) = self.ws[i];
+            let scaled = self.lambda[i] * sign / self.scaling.c;
+            let l = match c {
+                Constraint::Bound(k) => scaled / self.scaling.d[k],
+                Constraint::Row(k) => scaled * self.scaling.e[k],
+            };
+            (c, l)
+        })
     }
 
-    /// Drops the working set: the next solve starts cold.
+    /// Drops the working set and the last solution: the next solve is as
+    /// cold as a new solver's (without it, a solve warm-starts from the
+    /// working set, and a semidefinite `H`'s proximal iterations from the
+    /// last `x`).
     pub fn reset(&mut self) {
+        self.x = SVector::zeros();
+        self.solution = SVector::zeros();
         self.len = 0;
         self.in_bound = [false; N];
         self.in_row = [false; M];
     }
 
+    /// The scaled bounds of `c`, which the iterations use.
     fn bounds(&self, c: Constraint) -> (T, T) {
+        let s = &self.scaled;
+        match c {
+            Constraint::Bound(i) => (s.lower[i], s.upper[i]),
+            Constraint::Row(i) => (s.row_lower[i], s.row_upper[i]),
+        }
+    }
+
+    /// The bounds of `c` as given.
+    fn original_bounds(&self, c: Constraint) -> (T, T) {
         match c {
             Constraint::Bound(i) => (self.lower[i], self.upper[i]),
             Constraint::Row(i) => (self.row_lower[i], self.row_upper[i]),

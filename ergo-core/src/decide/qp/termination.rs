@@ -1,8 +1,8 @@
 //! The tests that end a solve, in one place: the constraint an iterate
 //! violates most (primal feasibility: none left means optimal, the
-//! multipliers having the right signs), the proximal stopping test, and the
-//! check of the final point that fills [`Info`]'s residuals and may refuse
-//! a `Solved`.
+//! multipliers having the right signs), the proximal stopping and
+//! unboundedness tests, and the certificate of the final point that fills
+//! [`Info`]'s residuals and may refuse a `Solved`.
 
 use nalgebra::SVector;
 
@@ -35,8 +35,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 consider(
                     Constraint::Bound(i),
                     self.x[i],
-                    self.lower[i],
-                    self.upper[i],
+                    self.scaled.lower[i],
+                    self.scaled.upper[i],
                 );
             }
         }
@@ -56,76 +56,171 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 consider(
                     Constraint::Row(i),
                     values[i],
-                    self.row_lower[i],
-                    self.row_upper[i],
+                    self.scaled.row_lower[i],
+                    self.scaled.row_upper[i],
                 );
             }
         }
         worst.map(|w| (w.0, w.1))
     }
 
-    /// Whether proximal iteration `k` (from 0), which moved `x` by `step =
-    /// ‖x_{k+1} − x_k‖∞` after a step of `last_step`, ends the outer loop:
-    /// converged, `step ≤ τ (1 + ‖x‖∞)`, or stalled at the rounding floor
-    /// (the steps shrink geometrically until rounding stops them; a step
-    /// from the third on that does not shrink is that floor).
-    pub(super) fn proximal_settled(&self, k: usize, step: T, last_step: T) -> bool {
-        let stalled = k >= 2 && step >= last_step;
-        step <= self.settings.proximal_tolerance * (T::one() + self.x.amax()) || stalled
+    /// How proximal step `step = x_{k+1} − x_k` ends the outer loop, if it
+    /// does. The inner solve's optimality, `(H + εI) x_{k+1} + f − ε x_k +
+    /// Σ λ a = 0`, makes `ε (x_k − x_{k+1})` the exact stationarity residual
+    /// of `x_{k+1}` on the original problem, so the loop has converged when
+    /// `ε ‖step‖∞ ≤ τ_prox (1 + max(‖H x‖∞, ‖f‖∞))` (the final point is
+    /// certified again by [`QpSolver::checked`]). A step that is a recession
+    /// direction of the feasible set along which the objective falls for
+    /// ever ([`QpSolver::is_ray`]) ends it [`Status::Unbounded`]; a
+    /// non-finite step ends it [`Status::NumericalError`].
+    pub(super) fn proximal_outcome(&mut self, step: &SVector<T, N>) -> Option<Status> {
+        let size = step.amax();
+        if !size.is_finite() {
+            return Some(Status::NumericalError);
+        }
+        // H̃ x̃ = c D H x, in the scaled problem the iterations solve.
+        let hx = self
+            .scaling
+            .linear(&self.hessian_times(&self.scaling.unscale(&self.x)));
+        let scale = T::one() + hx.amax().max(self.scaled.f.amax());
+        if self.eps * size <= self.settings.proximal_tolerance * scale {
+            return Some(Status::Solved);
+        }
+        let d = self.scaling.unscale(step);
+        let d = d / d.amax();
+        if self.is_ray(&d) {
+            self.ray = d;
+            return Some(Status::Unbounded);
+        }
+        None
+    }
+
+    /// Whether `d` (`‖d‖∞ = 1`) certifies an unbounded objective: `H d = 0`,
+    /// `fᵀ d < 0` and `d` in the recession cone of the constraints (`d_i ≥ 0`
+    /// where `x_i` has a finite lower bound, `≤ 0` where it has a finite
+    /// upper one, and likewise `a_iᵀ d` for the rows), each to
+    /// `τ = certificate_tolerance` relative to the data's scale. With a feasible point (the iterate),
+    /// `x + t d` is feasible for every `t ≥ 0` and its objective falls
+    /// without bound.
+    fn is_ray(&self, d: &SVector<T, N>) -> bool {
+        let tol = self.settings.certificate_tolerance;
+        let h_scale = self.h.amax().max(T::default_epsilon());
+        let descent = self.f.dot(d) < -tol * self.f.amax();
+        let flat = self.hessian_times(d).amax() <= tol * h_scale;
+        let ad = columns_times(&self.a, d);
+        let recedes = |value: T, lo: T, hi: T, scale: T| {
+            (!lo.is_finite() || value >= -tol * scale) && (!hi.is_finite() || value <= tol * scale)
+        };
+        let bounds_recede = (0..N).all(|i| recedes(d[i], self.lower[i], self.upper[i], T::one()));
+        let rows_recede = (0..M).all(|i| {
+            let scale = self.a.row(i).amax().max(T::default_epsilon());
+            recedes(ad[i], self.row_lower[i], self.row_upper[i], scale)
+        });
+        descent && flat && bounds_recede && rows_recede
+    }
+
+    /// `H v` (a scaling when `H` is diagonal).
+    fn hessian_times(&self, v: &SVector<T, N>) -> SVector<T, N> {
+        if self.diagonal {
+            self.h.diagonal().component_mul(v)
+        } else {
+            columns_times(&self.h, v)
+        }
     }
 
     /// Fills the residuals and objective of `x` into `info` and returns the
-    /// status they confirm: `status`, except that a proximal `Solved` whose
-    /// point misses its constraints ([`QpSolver::within_tolerance`]) is a
-    /// [`Status::NumericalError`].
+    /// status they confirm: `status`, except that a `Solved` whose point
+    /// the certificate ([`QpSolver::certified`]) does not confirm is a
+    /// [`Status::NumericalError`]. An `Unbounded` keeps its last iterate.
     pub(super) fn checked(&self, status: Status, info: &mut Info<T>) -> Status {
-        let ax = self.finish(info);
-        if status == Status::Solved && self.eps > T::zero() && !self.within_tolerance(info, &ax) {
+        let scales = self.finish(info);
+        if status == Status::Solved && !self.certified(info, &scales) {
             Status::NumericalError
         } else {
             status
         }
     }
 
-    /// Whether the primal residual is within `1e3 · primal_tolerance ·
-    /// (1 + max(‖x‖∞, ‖A x‖∞))`, the working set's own allowance. A strictly
-    /// convex solve ends only when every constraint meets the tolerance; a
-    /// proximal iteration can stop on a stall, and must not then report
-    /// `Solved` for a point that misses its constraints (seen in f32 on an
-    /// infeasible subproblem: a residual of 8.67). `ax` is `A x`, from
-    /// [`QpSolver::finish`].
-    fn within_tolerance(&self, info: &Info<T>, ax: &SVector<T, M>) -> bool {
-        let scale = T::one() + self.x.amax().max(ax.amax());
-        info.primal_residual <= self.settings.primal_tolerance * real(1e3) * scale
+    /// The certificate of optimality, on the original data, each measure
+    /// within `τ = certificate_tolerance` absolute plus `τ` relative to the
+    /// data it is made of (OSQP's and Clarabel's form):
+    /// - primal: `max violation ≤ τ (1 + max(‖x‖∞, ‖A x‖∞))`;
+    /// - dual: `‖H x + f + Σ λ_i a_i‖∞ ≤ τ (1 + max(‖H x‖∞, ‖f‖∞, ‖Σ λ_i a_i‖∞))`,
+    ///   the multipliers signed for the side they hold (checked when they
+    ///   are formed: see [`QpSolver::finish`]);
+    /// - complementarity: `max |λ_i| |a_iᵀ x − b_i| ≤ τ (1 + max(|xᵀ H x|, |fᵀ x|))`,
+    ///   `b_i` the bound the sign of `λ_i` names.
+    ///
+    /// Every value must be finite.
+    fn certified(&self, info: &Info<T>, s: &Scales<T>) -> bool {
+        let tol = self.settings.certificate_tolerance;
+        let finite = self.solution.iter().all(|v| v.is_finite())
+            && info.dual_residual.is_finite()
+            && info.complementarity.is_finite()
+            && info.primal_residual.is_finite();
+        finite
+            && s.signs_hold
+            && info.primal_residual <= tol * (T::one() + s.primal)
+            && info.dual_residual <= tol * (T::one() + s.dual)
+            && info.complementarity <= tol * (T::one() + s.objective)
     }
 
-    /// Residuals and objective of `x` on the original problem; returns
-    /// `A x`.
-    fn finish(&self, info: &mut Info<T>) -> SVector<T, M> {
-        let x = &self.x;
+    /// Residuals, complementarity and objective of `x` on the original
+    /// problem into `info`; returns the scales the certificate measures them
+    /// against.
+    fn finish(&self, info: &mut Info<T>) -> Scales<T> {
+        let x = &self.solution;
         let ax = columns_times(&self.a, x);
         let primal = largest_violation(&self.lower, x, &self.upper).max(largest_violation(
             &self.row_lower,
             &ax,
             &self.row_upper,
         ));
-        let hx = if self.diagonal {
-            self.h.diagonal().component_mul(x)
-        } else {
-            columns_times(&self.h, x)
-        };
-        let mut g = hx + self.f;
+        let hx = self.hessian_times(x);
+        let mut pull = SVector::<T, N>::zeros();
+        let mut complementarity = T::zero();
+        let mut signs_hold = true;
         for (c, l) in self.multipliers() {
-            match c {
-                Constraint::Bound(i) => g[i] += l,
-                Constraint::Row(i) => g += self.a.row(i).transpose() * l,
+            let ((lo, hi), value) = match c {
+                Constraint::Bound(i) => {
+                    pull[i] += l;
+                    (self.original_bounds(c), x[i])
+                }
+                Constraint::Row(i) => {
+                    pull += self.a.row(i).transpose() * l;
+                    (self.original_bounds(c), ax[i])
+                }
+            };
+            let side = if l > T::zero() { hi } else { lo };
+            if l != T::zero() {
+                signs_hold &= side.is_finite();
+                complementarity = complementarity.max((l * (value - side)).abs());
             }
         }
+        let g = hx + self.f + pull;
+        let xhx = x.dot(&hx);
+        let fx = self.f.dot(x);
         info.primal_residual = primal;
         info.dual_residual = g.amax();
-        info.objective = (x.dot(&hx) * real(0.5)) + self.f.dot(x);
-        ax
+        info.complementarity = complementarity;
+        info.objective = (xhx * real(0.5)) + fx;
+        Scales {
+            primal: x.amax().max(ax.amax()),
+            dual: hx.amax().max(self.f.amax()).max(pull.amax()),
+            objective: xhx.abs().max(fx.abs()),
+            signs_hold,
+        }
     }
+}
+
+/// What the certificate's measures are relative to (see
+/// [`QpSolver::certified`]), and whether every multiplier sits on a finite
+/// bound of the side its sign names.
+struct Scales<T> {
+    primal: T,
+    dual: T,
+    objective: T,
+    signs_hold: bool,
 }
 
 /// `max_i max(l_i − v_i, v_i − u_i, 0)`, in four interleaved maxima (one

@@ -7,6 +7,7 @@ use nalgebra::{SMatrix, SVector};
 use crate::{Real, real};
 
 use super::least_distance::{factor, general_rows, pattern_rows};
+use super::scaling::Scaling;
 use super::{Info, QpData, QpError, QpSolver};
 
 impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
@@ -34,10 +35,20 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         self.upper = *upper;
         self.row_lower = *row_lower;
         self.row_upper = *row_upper;
+        self.rescale_linear();
         self.bounded = (0..N).any(|i| lower[i].is_finite() || upper[i].is_finite());
         self.refresh_bound_rows();
         self.info = Info::default();
         Ok(())
+    }
+
+    /// The scaled `f` and bounds of the stored ones.
+    fn rescale_linear(&mut self) {
+        self.scaled = self.scaling.linear_data(
+            &self.f,
+            (&self.lower, &self.upper),
+            (&self.row_lower, &self.row_upper),
+        );
     }
 
     /// Forms `R⁻ᵀ = L⁻¹`, the bound rows of `M`, if a bound on `x` is finite
@@ -78,19 +89,23 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         }
         let sym = SMatrix::<T, N, N>::from_fn(|i, j| (h[(i, j)] + h[(j, i)]) * real(0.5));
         let diagonal = (0..N).all(|j| (0..N).all(|i| i == j || sym[(i, j)] == T::zero()));
-        let diag = (0..N).fold(T::zero(), |m, i| m.max(sym[(i, i)].abs()));
+        let scaling = Scaling::equilibrate(&sym, a, &self.f, self.settings.equilibration_passes);
+        let scaled = scaling.hessian(&sym);
+        let diag = (0..N).fold(T::zero(), |m, i| m.max(scaled[(i, i)].abs()));
         // Positive definite "enough": every Cholesky pivot above the pivot
         // tolerance times the largest diagonal entry; otherwise proximal.
-        let definite =
-            factor(&sym, diagonal).filter(|c| c.pivots_above(self.settings.pivot_tolerance * diag));
+        let definite = factor(&scaled, diagonal)
+            .filter(|c| c.pivots_above(self.settings.pivot_tolerance * diag));
         let (chol, eps) = match definite {
             Some(c) => (c, T::zero()),
             None => {
                 let eps = self.settings.proximal_weight * diag.max(T::one());
-                let shifted = sym + SMatrix::<T, N, N>::identity() * eps;
+                let shifted = scaled + SMatrix::<T, N, N>::identity() * eps;
                 (factor(&shifted, diagonal).ok_or(QpError::Indefinite)?, eps)
             }
         };
+        self.scaling = scaling;
+        self.rescale_linear();
         self.h = sym;
         self.eps = eps;
         self.diagonal = diagonal;
@@ -155,7 +170,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         if self.sparse {
             let (inside, finite) = pattern_rows(
                 &self.a,
-                self.chol.inv_diag(),
+                &self.column_factors(),
+                &self.scaling.e,
                 &self.pattern,
                 &mut self.general_rows,
             );
@@ -226,8 +242,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         if !self.sparse || self.rows_refused {
             return self.edit_rows(|a| *a = SMatrix::from_fn(&mut value));
         }
-        let inv_diag = self.chol.inv_diag();
+        let columns = self.column_factors();
         for (i, row) in self.general_rows.data.0.iter_mut().enumerate() {
+            let e = self.scaling.e[i];
             for &k in self.pattern.row(i) {
                 let k = usize::from(k);
                 let x = value(i, k);
@@ -236,7 +253,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                     return Err(QpError::NotFinite(QpData::Rows(i, k)));
                 }
                 self.a.data.0[k][i] = x;
-                row[k] = x * inv_diag[k];
+                row[k] = x * e * columns[k];
             }
         }
         self.rows_changed();
@@ -270,19 +287,26 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             self.general_rows = SMatrix::zeros();
             pattern_rows(
                 &self.a,
-                self.chol.inv_diag(),
+                &self.column_factors(),
+                &self.scaling.e,
                 &self.pattern,
                 &mut self.general_rows,
             );
         } else {
             general_rows(
-                &self.a,
+                &self.scaling.rows(&self.a),
                 &self.chol,
                 self.diagonal,
                 &mut self.general_columns,
                 &mut self.general_rows,
             );
         }
+    }
+
+    /// `d_k / L_kk`: what a sparse row's entry `a_ik` is multiplied by
+    /// (after `e_i`) to give `(Ã R̃⁻¹)_ik` when `H` is diagonal.
+    fn column_factors(&self) -> SVector<T, N> {
+        self.scaling.d.component_mul(self.chol.inv_diag())
     }
 
     /// Refactorises the working set, whose factorisation depends on the

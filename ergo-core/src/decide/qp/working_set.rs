@@ -115,7 +115,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     }
 
     /// Solves `L D Lᵀ x = b` over the working set.
-    fn ldl_solve(&self, b: &SVector<T, N>) -> SVector<T, N> {
+    pub(super) fn ldl_solve(&self, b: &SVector<T, N>) -> SVector<T, N> {
         let mut y = *b;
         self.forward_solve(&mut y);
         self.back_solve(&y)

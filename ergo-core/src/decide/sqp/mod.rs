@@ -590,7 +590,10 @@ impl<T: Real, const N: usize, const M: usize> Sqp<T, N, M> {
         }
         let (before, _) = rows.violation(c);
         let mut h = g.transpose() * g;
-        let damp = self.settings.damping * h.diagonal().max().max(T::one());
+        // gᵀg has the rank of the violated rows only: damped for the QP's
+        // conditioning (√ε relative), not by the Levenberg setting alone.
+        let floor = T::default_epsilon().sqrt();
+        let damp = self.settings.damping.max(floor) * h.diagonal().max().max(T::one());
         h += SMatrix::<T, N, N>::identity() * damp;
         let f = g.transpose() * r;
         let free = SVector::repeat(inf::<T>());
