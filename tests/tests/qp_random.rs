@@ -1,10 +1,10 @@
 //! Random problems with a known solution over a conditioning sweep
 //! (`ergo_tests::random_qp`): success is `‖x − x*‖∞ / (1 + ‖x*‖∞) ≤ 1e-6`.
-//! Targets: 100 % up to κ = 1e9, ≥ 94 % at 1e11 (DAQP's), with `H`'s
-//! eigenvalues over `[1, κ]` and over `[1/κ, 1]` (issue 17: the solver
-//! solved 19/50 at 1e10 and 0/50 at 1e11 there before its equilibration
-//! and refinement); every `Solved` is a point the test's own KKT check
-//! accepts.
+//! Target: 100 % up to κ = 1e11 with `H`'s eigenvalues over `[1, κ]` and
+//! over `[1/κ, 1]` (issue 17: the solver solved 19/50 at 1e10 and 0/50 at
+//! 1e11 over `[1/κ, 1]` before its equilibration and refinement; DAQP's
+//! own target is ≥ 94 % at 1e11); every `Solved` up to 1e6, and every one
+//! over `[1/κ, 1]`, is a point the test's own KKT check accepts.
 
 use ergo_core::decide::qp::{QpSolver, Settings, Status};
 use ergo_tests::random_qp::{Rng, generate};
@@ -61,11 +61,7 @@ fn conditioning_sweep() {
                 "κ = 1e{e}, eigenvalues {}: {ok}/{n}",
                 if low { "[1/κ, 1]" } else { "[1, κ]" }
             );
-            if e <= 9 {
-                assert_eq!(ok, n, "κ = 1e{e} (low {low}): {ok}/{n} solved");
-            } else if e == 11 {
-                assert!(ok * 100 >= 94 * n, "κ = 1e11 (low {low}): {ok}/{n} solved");
-            }
+            assert_eq!(ok, n, "κ = 1e{e} (low {low}): {ok}/{n} solved");
         }
     }
 }

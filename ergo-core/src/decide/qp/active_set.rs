@@ -54,7 +54,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// working set holds them as equalities, which `x = R⁻¹ u` meets only to
     /// rounding (2e-6 at a 2e10 condition number).
     fn held_at_bounds(&self, mut x: SVector<T, N>) -> SVector<T, N> {
-        for &(c, sign, _) in &self.ws[..self.len] {
+        for &(c, sign, _) in self.ws.iter().take(self.len) {
             if let Constraint::Bound(i) = c {
                 x[i] = if sign > T::zero() {
                     self.upper[i]
