@@ -86,36 +86,36 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         if self.eps * size <= self.settings.proximal_tolerance * scale {
             return Some(Status::Solved);
         }
-        let d = self.scaling.unscale(step);
-        let d = d / d.amax();
+        let d = step / size;
         if self.is_ray(&d) {
-            self.ray = d;
+            let ray = self.scaling.unscale(&d);
+            self.ray = ray / ray.amax();
             return Some(Status::Unbounded);
         }
         None
     }
 
-    /// Whether `d` (`‖d‖∞ = 1`) certifies an unbounded objective: `H d = 0`,
-    /// `fᵀ d < 0` and `d` in the recession cone of the constraints (`d_i ≥ 0`
-    /// where `x_i` has a finite lower bound, `≤ 0` where it has a finite
-    /// upper one, and likewise `a_iᵀ d` for the rows), each to
-    /// `τ = certificate_tolerance` relative to the data's scale. With a feasible point (the iterate),
-    /// `x + t d` is feasible for every `t ≥ 0` and its objective falls
-    /// without bound.
+    /// Whether the scaled step `d̃` (`‖d̃‖∞ = 1`) certifies an unbounded
+    /// objective: `H̃ d̃ = 0`, `f̃ᵀ d̃ < 0` and `d̃` in the recession cone of
+    /// the constraints (`d̃_i ≥ 0` where `x_i` has a finite lower bound, `≤ 0`
+    /// where it has a finite upper one, and likewise `ã_iᵀ d̃` for the rows),
+    /// each to `τ = certificate_tolerance` in the equilibrated problem, whose
+    /// norms are about one (so the test does not depend on the units of
+    /// the variables and rows). With a feasible point (the iterate), `x + t
+    /// D d̃` is then feasible for every `t ≥ 0` and the objective falls
+    /// without bound along it.
     fn is_ray(&self, d: &SVector<T, N>) -> bool {
         let tol = self.settings.certificate_tolerance;
-        let h_scale = self.h.amax().max(T::default_epsilon());
-        let descent = self.f.dot(d) < -tol * self.f.amax();
-        let flat = self.hessian_times(d).amax() <= tol * h_scale;
-        let ad = columns_times(&self.a, d);
-        let recedes = |value: T, lo: T, hi: T, scale: T| {
-            (!lo.is_finite() || value >= -tol * scale) && (!hi.is_finite() || value <= tol * scale)
+        let dx = self.scaling.unscale(d);
+        let descent = self.scaled.f.dot(d) < -tol * self.scaled.f.amax();
+        let flat = self.scaling.linear(&self.hessian_times(&dx)).amax() <= tol;
+        let ad = columns_times(&self.a, &dx).component_mul(&self.scaling.e);
+        let s = &self.scaled;
+        let recedes = |value: T, lo: T, hi: T| {
+            (!lo.is_finite() || value >= -tol) && (!hi.is_finite() || value <= tol)
         };
-        let bounds_recede = (0..N).all(|i| recedes(d[i], self.lower[i], self.upper[i], T::one()));
-        let rows_recede = (0..M).all(|i| {
-            let scale = self.a.row(i).amax().max(T::default_epsilon());
-            recedes(ad[i], self.row_lower[i], self.row_upper[i], scale)
-        });
+        let bounds_recede = (0..N).all(|i| recedes(d[i], s.lower[i], s.upper[i]));
+        let rows_recede = (0..M).all(|i| recedes(ad[i], s.row_lower[i], s.row_upper[i]));
         descent && flat && bounds_recede && rows_recede
     }
 

@@ -89,8 +89,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         }
         let sym = SMatrix::<T, N, N>::from_fn(|i, j| (h[(i, j)] + h[(j, i)]) * real(0.5));
         let diagonal = (0..N).all(|j| (0..N).all(|i| i == j || sym[(i, j)] == T::zero()));
-        let scaling = Scaling::equilibrate(&sym, a, &self.f, self.settings.equilibration_passes);
-        let scaled = scaling.hessian(&sym);
+        let (scaling, scaled) =
+            Scaling::equilibrate(&sym, a, &self.f, self.settings.equilibration_passes);
         let diag = (0..N).fold(T::zero(), |m, i| m.max(scaled[(i, i)].abs()));
         // Positive definite "enough": every Cholesky pivot above the pivot
         // tolerance times the largest diagonal entry; otherwise proximal.
