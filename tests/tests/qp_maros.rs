@@ -1,9 +1,14 @@
 //! The small Maros–Meszaros problems (`tests/data/qp/maros-meszaros-small/`,
-//! a copy of the project's `shared/data/qp/maros-meszaros-small/`):
-//! every one solved to a relative objective error ≤ 1e-8 with primal and
-//! dual residuals ≤ 1e-9, singular-H ones included, KKT checked.
+//! a copy of the project's `shared/data/qp/maros-meszaros-small/`, and
+//! QAFIRO converted from qpbenchmark's `.mat` by
+//! `tests/refgen/maros_convert.py`): every one solved in f64 to a relative
+//! objective error ≤ 1e-8 with primal and dual residuals ≤ 1e-9,
+//! singular-H ones included, KKT checked. (QAFIRO in f32 still ends in
+//! `MaxIterations` — issue 17, 5, open — so it has no f32 test yet; the
+//! scalar is a parameter of [`solve_in`] for when it does.)
 
 use ergo_core::decide::qp::{QpSolver, Settings, Status};
+use ergo_core::{Real, real};
 use nalgebra::{SMatrix, SVector};
 use serde::Deserialize;
 
@@ -31,24 +36,38 @@ fn load(name: &str) -> Problem {
 /// Runs on a thread with a large stack: the workspace of the 75-variable
 /// problem holds several 75×75 matrices by value.
 fn solve<const N: usize, const M: usize>(name: &'static str) {
+    solve_in::<f64, N, M>(name, 1e-8, 1e-9);
+}
+
+/// [`solve`] in scalar `T`, to a relative objective error of `objective`
+/// and residuals (and the KKT check) of `residual`.
+fn solve_in<T: Real, const N: usize, const M: usize>(
+    name: &'static str,
+    objective: f64,
+    residual: f64,
+) {
     std::thread::Builder::new()
         .stack_size(64 << 20)
-        .spawn(move || solve_on_this_thread::<N, M>(name))
+        .spawn(move || solve_on_this_thread::<T, N, M>(name, objective, residual))
         .expect("thread")
         .join()
         .expect("solve");
 }
 
-fn solve_on_this_thread<const N: usize, const M: usize>(name: &str) {
+fn solve_on_this_thread<T: Real, const N: usize, const M: usize>(
+    name: &str,
+    tolerance: f64,
+    residual: f64,
+) {
     let p = load(name);
     assert_eq!(p.n, N);
     assert_eq!(p.a.len(), M + N, "{name}: the last n rows are the bounds");
-    let inf = |v: Option<f64>, s: f64| v.unwrap_or(s * f64::INFINITY);
-    let h = SMatrix::<f64, N, N>::from_fn(|i, j| p.p[i][j]);
-    let f = SVector::<f64, N>::from_fn(|i, _| p.q[i]);
-    let a = SMatrix::<f64, M, N>::from_fn(|i, j| p.a[i][j]);
-    let bl = SVector::<f64, M>::from_fn(|i, _| inf(p.l[i], -1.0));
-    let bu = SVector::<f64, M>::from_fn(|i, _| inf(p.u[i], 1.0));
+    let inf = |v: Option<f64>, s: f64| real::<T>(v.unwrap_or(s * f64::INFINITY));
+    let h = SMatrix::<T, N, N>::from_fn(|i, j| real(p.p[i][j]));
+    let f = SVector::<T, N>::from_fn(|i, _| real(p.q[i]));
+    let a = SMatrix::<T, M, N>::from_fn(|i, j| real(p.a[i][j]));
+    let bl = SVector::<T, M>::from_fn(|i, _| inf(p.l[i], -1.0));
+    let bu = SVector::<T, M>::from_fn(|i, _| inf(p.u[i], 1.0));
     for i in 0..N {
         for j in 0..N {
             let identity = if i == j { 1.0 } else { 0.0 };
@@ -58,31 +77,35 @@ fn solve_on_this_thread<const N: usize, const M: usize>(name: &str) {
             );
         }
     }
-    let lower = SVector::<f64, N>::from_fn(|i, _| inf(p.l[M + i], -1.0));
-    let upper = SVector::<f64, N>::from_fn(|i, _| inf(p.u[M + i], 1.0));
+    let lower = SVector::<T, N>::from_fn(|i, _| inf(p.l[M + i], -1.0));
+    let upper = SVector::<T, N>::from_fn(|i, _| inf(p.u[M + i], 1.0));
     let mut qp =
         QpSolver::new(&h, &f, &lower, &upper, &a, &bl, &bu, Settings::default()).expect("problem");
     let status = qp.solve();
     let info = *qp.info();
-    let objective = info.objective + p.r;
+    let objective = ergo_tests::oracle::f64_of(info.objective) + p.r;
     let rel = (objective - p.f_star).abs() / p.f_star.abs().max(1.0);
     println!(
         "{name}: {status:?} objective {objective} vs {} (rel {rel:.1e}), {info:?}",
         p.f_star
     );
     assert_eq!(status, Status::Solved, "{name}");
-    assert!(rel <= 1e-8, "{name}: objective {objective} vs {}", p.f_star);
     assert!(
-        info.primal_residual <= 1e-9,
+        rel <= tolerance,
+        "{name}: objective {objective} vs {}",
+        p.f_star
+    );
+    assert!(
+        info.primal_residual <= real(residual),
         "{name}: primal residual {}",
         info.primal_residual
     );
     assert!(
-        info.dual_residual <= 1e-9,
+        info.dual_residual <= real(residual),
         "{name}: dual residual {}",
         info.dual_residual
     );
-    ergo_tests::qp::assert_kkt(&qp, &h, &f, &lower, &upper, &a, &bl, &bu, 1e-9);
+    ergo_tests::qp::assert_kkt(&qp, &h, &f, &lower, &upper, &a, &bl, &bu, residual);
 }
 
 #[test]
@@ -136,4 +159,8 @@ fn dualc1() {
 #[test]
 fn dual4() {
     solve::<75, 1>("DUAL4");
+}
+#[test]
+fn qafiro() {
+    solve::<32, 27>("QAFIRO");
 }
