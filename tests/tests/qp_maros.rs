@@ -3,9 +3,9 @@
 //! QAFIRO converted from qpbenchmark's `.mat` by
 //! `tests/refgen/maros_convert.py`): every one solved in f64 to a relative
 //! objective error ≤ 1e-8 with primal and dual residuals ≤ 1e-9,
-//! singular-H ones included, KKT checked. (QAFIRO in f32 still ends in
-//! `MaxIterations` — issue 17, 5, open — so it has no f32 test yet; the
-//! scalar is a parameter of [`solve_in`] for when it does.)
+//! singular-H ones included, KKT checked; QAFIRO also in f32, to 1e-5 in
+//! the objective and 1e-4 in the residuals (issue 17, 5: it ended in
+//! `MaxIterations` there).
 
 use ergo_core::decide::qp::{QpSolver, Settings, Status};
 use ergo_core::{Real, real};
@@ -163,4 +163,9 @@ fn dual4() {
 #[test]
 fn qafiro() {
     solve::<32, 27>("QAFIRO");
+}
+#[test]
+fn qafiro_f32() {
+    // Issue 17, 5: a new f32 solver ended in MaxIterations here.
+    solve_in::<f32, 32, 27>("QAFIRO", 1e-5, 1e-4);
 }

@@ -4,7 +4,7 @@
 
 use nalgebra::SVector;
 
-use crate::Real;
+use crate::{Real, real};
 
 use super::{Constraint, Info, QpSolver, Status};
 
@@ -113,7 +113,10 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         if !self.prepare_working_set() {
             return Status::Infeasible;
         }
-        let tol_p = self.settings.primal_tolerance;
+        // A violation below the rounding of `u = v − v0` is noise: counting
+        // it makes the working set cycle (f32, a large `v0`).
+        let noise = T::default_epsilon() * real(8.0) * v0.amax();
+        let tol_p = self.settings.primal_tolerance.max(noise);
         let tol_d = self.settings.dual_tolerance;
         // The last primal point in the LDP variables, `u = R x = v − v0`:
         // `x` itself is formed only when bounds on it need checking.
