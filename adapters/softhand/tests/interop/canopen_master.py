@@ -15,6 +15,7 @@ what it read and saw; any failure raises (non-zero exit).
 
 import json
 import sys
+import threading
 import time
 
 import canopen
@@ -72,8 +73,19 @@ def main():
         network.add_node(node)
         node.sdo.RESPONSE_TIMEOUT = 1.0
 
+        # Listen for the boot-up before asking for it: python-canopen's own
+        # wait_for_bootup() forgets a boot-up that arrives before it starts
+        # waiting, which a fast node (or a slow Python thread) makes happen.
+        booted = threading.Event()
+
+        def on_error_control(can_id, data, timestamp):
+            if data and data[0] == 0:
+                booted.set()
+
+        network.subscribe(0x700 + node_id, on_error_control)
         node.nmt.send_command(0x81)  # reset node
-        node.nmt.wait_for_bootup(5)
+        if not booted.wait(5):
+            raise canopen.nmt.NmtError("Timeout waiting for boot-up message")
 
         seen = {
             "device_type": node.sdo[0x1000].raw,
