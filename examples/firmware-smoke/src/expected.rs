@@ -48,7 +48,7 @@ pub(crate) const DIGEST: Digest<'static> = Digest {
             },
         },
         Change {
-            step: 1652,
+            step: 1655,
             to: State {
                 phase: Phase::CoManipulation,
                 step: Step::Approaching,
@@ -56,17 +56,17 @@ pub(crate) const DIGEST: Digest<'static> = Digest {
         },
     ],
     plans: &[Finished {
-        step: 1652,
+        step: 1655,
         hand: Side::Right,
         status: Status::Converged,
         target: true,
-        iterations: 44,
-        steps: 22,
-        objective: 0x4123c7a3,
+        iterations: 49,
+        steps: 25,
+        objective: 0x4123c7ec,
     }],
     torques: Tally {
         count: 1675,
-        hash: 0x79621bc01a23f58f,
+        hash: 0x86615021a41ded6c,
     },
     holds: 25,
     overloading: Tally {

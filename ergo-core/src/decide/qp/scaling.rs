@@ -44,7 +44,8 @@ impl<T: Real, const N: usize, const M: usize> Scaling<T, N, M> {
         }
     }
 
-    /// Up to `passes` Ruiz passes over `[H Aᵀ; A 0]` (stopping when a pass
+    /// The objective scaled to unit size, then up to `passes` Ruiz passes
+    /// over `[c H Aᵀ; A 0]` (stopping when a pass
     /// changes nothing: every column and row norm then within a factor of two
     /// of one), then
     /// `c` from the scaled `H`'s mean column norm and `‖D f‖∞`. Returns the
@@ -57,6 +58,13 @@ impl<T: Real, const N: usize, const M: usize> Scaling<T, N, M> {
     ) -> (Self, SMatrix<T, N, N>) {
         let mut s = Self::identity();
         let (mut hs, mut rows) = (*h, *a);
+        if passes > 0 {
+            // The objective first brought to unit size, so that the passes,
+            // which weigh H against A, see the same matrix whatever the
+            // objective's units.
+            s.c = reciprocal_power_of_two(largest_magnitude(h.as_slice()).max(f.amax()));
+            hs *= s.c;
+        }
         for _ in 0..passes {
             let mut row_norms = SVector::<T, M>::zeros();
             let mut delta = SVector::<T, N>::zeros();
@@ -91,9 +99,10 @@ impl<T: Real, const N: usize, const M: usize> Scaling<T, N, M> {
                 mean += largest_magnitude(column);
             }
             mean /= real(N.max(1) as f64);
-            let linear = f.component_mul(&s.d).amax();
-            s.c = reciprocal_power_of_two(mean.max(linear));
-            hs *= s.c;
+            let linear = f.component_mul(&s.d).amax() * s.c;
+            let cost = reciprocal_power_of_two(mean.max(linear));
+            hs *= cost;
+            s.c *= cost;
         }
         (s, hs)
     }
