@@ -6,6 +6,7 @@ use nalgebra::SVector;
 
 use crate::{Real, real};
 
+use super::dense::columns_times;
 use super::{Constraint, Info, QpSolver, Status};
 
 impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
@@ -18,6 +19,7 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             ..Info::default()
         };
         let mut x_prev = self.x;
+        let mut last_step: Option<SVector<T, N>> = None;
         let mut status = Status::MaxProximalIterations;
         let outer = if self.eps > T::zero() {
             self.settings.max_proximal_iterations
@@ -42,12 +44,76 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 status = end;
                 break;
             }
+            if let Some(last) = last_step {
+                x_prev += step * self.extrapolation(&last, &step);
+            }
+            last_step = Some(step);
         }
         info.working_set = self.len;
         self.solution = self.held_at_bounds(self.scaling.unscale(&self.x));
         info.status = self.checked(status, &mut info);
         self.info = info;
         info.status
+    }
+
+    /// How far beyond `x_{k+1}` the next proximal step may start, in units
+    /// of `step`, when the last two steps are parallel (the iterates then
+    /// walk one line, the slowest mode of the proximal map on the current
+    /// face): shrinking by `r < 1`, their limit is `r / (1 − r)` steps on
+    /// (Aitken's extrapolation of a geometric sequence); not shrinking (an
+    /// LP's constant steps of `f/ε`), the line is walked to its end. Either
+    /// way no further than the first constraint outside the working set
+    /// ([`QpSolver::run_to_constraint`]); zero when the steps are not
+    /// parallel. The proximal map converges from any starting point, so
+    /// the jump changes how many steps are taken, not where they end.
+    fn extrapolation(&self, last: &SVector<T, N>, step: &SVector<T, N>) -> T {
+        let (a, b) = (last.norm(), step.norm());
+        let parallel = last.dot(step) >= (T::one() - real(1e-6)) * a * b;
+        if !(parallel && b > T::zero() && a > T::zero()) {
+            return T::zero();
+        }
+        let r = b / a;
+        let room = self.run_to_constraint(step);
+        if r < T::one() {
+            r / (T::one() - r)
+        } else {
+            room
+        }
+    }
+
+    /// The largest `t ≥ 0` such that `x̃ + t d̃` still meets every
+    /// constraint outside the working set (the ratio test, in the scaled
+    /// problem); zero when none limits it (an unbounded line is the
+    /// unboundedness test's).
+    fn run_to_constraint(&self, d: &SVector<T, N>) -> T {
+        let mut t: Option<T> = None;
+        let mut limit = |value: T, slope: T, lo: T, hi: T| {
+            let room = if slope > T::zero() {
+                (hi - value) / slope
+            } else if slope < T::zero() {
+                (lo - value) / slope
+            } else {
+                return;
+            };
+            if room.is_finite() && t.is_none_or(|t| room < t) {
+                t = Some(room.max(T::zero()));
+            }
+        };
+        let s = &self.scaled;
+        for i in 0..N {
+            if !self.in_bound[i] {
+                limit(self.x[i], d[i], s.lower[i], s.upper[i]);
+            }
+        }
+        let (x, dx) = (self.scaling.unscale(&self.x), self.scaling.unscale(d));
+        let values = columns_times(&self.a, &x).component_mul(&self.scaling.e);
+        let slopes = columns_times(&self.a, &dx).component_mul(&self.scaling.e);
+        for i in 0..M {
+            if !self.in_row[i] {
+                limit(values[i], slopes[i], s.row_lower[i], s.row_upper[i]);
+            }
+        }
+        t.unwrap_or_else(T::zero)
     }
 
     /// `x` with every bound of the working set exactly at its value: the

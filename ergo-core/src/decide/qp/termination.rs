@@ -146,10 +146,10 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// data it is made of (OSQP's and Clarabel's form):
     /// - primal: `max violation ≤ τ (1 + max(‖x‖∞, ‖A x‖∞))`;
     /// - dual: `‖H x + f + Σ λ_i a_i‖∞ ≤ τ (1 + max(‖H x‖∞, ‖f‖∞, ‖Σ λ_i a_i‖∞))`,
-    ///   the multipliers signed for the side they hold (checked when they
-    ///   are formed: see [`QpSolver::finish`]);
+    ///   and no multiplier larger than that on a side without a bound;
     /// - complementarity: `max |λ_i| |a_iᵀ x − b_i| ≤ τ (1 + max(|xᵀ H x|, |fᵀ x|))`,
-    ///   `b_i` the bound the sign of `λ_i` names.
+    ///   `b_i` the bound the sign of `λ_i` names, and each such constraint
+    ///   tight on its own scale, `|a_iᵀ x − b_i| ≤ τ (1 + max(|a_iᵀ x|, |b_i|))`.
     ///
     /// Every value must be finite.
     fn certified(&self, info: &Info<T>, s: &Scales<T>) -> bool {
@@ -159,10 +159,11 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             && info.complementarity.is_finite()
             && info.primal_residual.is_finite();
         finite
-            && s.signs_hold
+            && s.wrong_sign <= tol * (T::one() + s.dual)
             && info.primal_residual <= tol * (T::one() + s.primal)
             && info.dual_residual <= tol * (T::one() + s.dual)
             && info.complementarity <= tol * (T::one() + s.objective)
+            && s.slack <= tol
     }
 
     /// Residuals, complementarity and objective of `x` on the original
@@ -179,7 +180,8 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
         let hx = self.hessian_times(x);
         let mut pull = SVector::<T, N>::zeros();
         let mut complementarity = T::zero();
-        let mut signs_hold = true;
+        let mut slack = T::zero();
+        let mut wrong_sign = T::zero();
         for (c, l) in self.multipliers() {
             let ((lo, hi), value) = match c {
                 Constraint::Bound(i) => {
@@ -192,9 +194,14 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
                 }
             };
             let side = if l > T::zero() { hi } else { lo };
-            if l != T::zero() {
-                signs_hold &= side.is_finite();
-                complementarity = complementarity.max((l * (value - side)).abs());
+            if l != T::zero() && !side.is_finite() {
+                // A multiplier pushing on a side without a bound: a dual
+                // infeasibility, tolerated only at rounding level.
+                wrong_sign = wrong_sign.max(l.abs());
+            } else if l != T::zero() {
+                let gap = (value - side).abs();
+                complementarity = complementarity.max((l * gap).abs());
+                slack = slack.max(gap / (T::one() + value.abs().max(side.abs())));
             }
         }
         let g = hx + self.f + pull;
@@ -208,19 +215,24 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             primal: x.amax().max(ax.amax()),
             dual: hx.amax().max(self.f.amax()).max(pull.amax()),
             objective: xhx.abs().max(fx.abs()),
-            signs_hold,
+            slack,
+            wrong_sign,
         }
     }
 }
 
 /// What the certificate's measures are relative to (see
-/// [`QpSolver::certified`]), and whether every multiplier sits on a finite
-/// bound of the side its sign names.
+/// [`QpSolver::certified`]), and the two measures of the multipliers that
+/// [`Info`] does not carry.
 struct Scales<T> {
     primal: T,
     dual: T,
     objective: T,
-    signs_hold: bool,
+    /// The largest relative gap `|a_iᵀx − b_i| / (1 + max(|a_iᵀx|, |b_i|))`
+    /// of a constraint with a multiplier.
+    slack: T,
+    /// The largest multiplier on a side without a bound.
+    wrong_sign: T,
 }
 
 /// `max_i max(l_i − v_i, v_i − u_i, 0)`, in four interleaved maxima (one
