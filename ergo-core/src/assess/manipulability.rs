@@ -12,7 +12,9 @@
 //!   velocity `(dᵀ (J Jᵀ)⁻¹ d)^(−1/2) = (Σ (d·u_i)² / σ_i²)^(−1/2)`,
 //!   force `(dᵀ J Jᵀ d)^(−1/2) = (Σ σ_i² (d·u_i)²)^(−1/2)`. At a singular
 //!   posture the velocity radius is 0 and the force radius +∞ along the lost
-//!   direction; both stay finite and exact elsewhere.
+//!   direction (the rank is decided with numpy's tolerance `max(R, N) ε
+//!   σ_max`, and a direction within `√ε` of the moving plane lies in it);
+//!   both stay finite and exact elsewhere.
 //!
 //! ```
 //! use ergo_core::assess::manipulability::Manipulability;
@@ -29,9 +31,9 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::Real;
 use crate::error::{Error, Input, finite_all};
 use crate::math::{LeftSvd, left_svd};
+use crate::{Real, real};
 
 /// Cap on the Jacobi sweeps of the SVD (it converges in under 10 for 6×7).
 pub const MAX_SWEEPS: usize = 40;
@@ -43,12 +45,22 @@ pub struct Manipulability<T, const R: usize> {
 }
 
 impl<T: Real, const R: usize> Manipulability<T, R> {
-    /// The SVD of `j` (any R×N Jacobian).
+    /// The SVD of `j` (any R×N Jacobian), its rank decided: singular values
+    /// at or below `max(R, N) ε σ_max` (numpy's `matrix_rank` tolerance: the
+    /// rounding of the decomposition) are set to zero, so that a singular
+    /// posture's lost direction is exactly lost rather than carried by a
+    /// rounding-level σ (1e-17 for a straight elbow).
     pub fn of<const N: usize>(j: &SMatrix<T, R, N>) -> Result<Self, Error> {
         finite_all(j, Input::Jacobian)?;
-        Ok(Self {
-            svd: left_svd(j, MAX_SWEEPS)?,
-        })
+        let mut svd = left_svd(j, MAX_SWEEPS)?;
+        let largest = svd.sigma.iter().fold(T::zero(), |m, s| m.max(*s));
+        let tolerance = T::default_epsilon() * real(R.max(N) as f64) * largest;
+        for s in svd.sigma.iter_mut() {
+            if *s <= tolerance {
+                *s = T::zero();
+            }
+        }
+        Ok(Self { svd })
     }
 
     /// Scalar manipulability `w = √det(J Jᵀ)`, the product of the singular values.
@@ -74,18 +86,23 @@ impl<T: Real, const R: usize> Manipulability<T, R> {
         self.svd.sigma.map(|s| T::one() / s)
     }
 
-    /// Radius of the velocity ellipsoid along the direction `d` (normalised).
+    /// Radius of the velocity ellipsoid along the direction `d` (normalised):
+    /// `(dᵀ (J Jᵀ)⁺ d)^(−1/2)` over the directions the arm can move in, zero
+    /// when `d` leaves them. At a singular posture the ellipsoid is flat: a
+    /// `d` within `√ε` of its plane (the rounding of `d` itself, built from
+    /// `J`) lies in it and gets the flat ellipse's radius; one farther out
+    /// has radius 0.
     pub fn velocity_radius(&self, d: &SVector<T, R>) -> Result<T, Error> {
         let d = unit(d)?;
+        let off_range = T::default_epsilon().sqrt();
         let mut sum = T::zero();
         for i in 0..R {
             let p = self.svd.u.column(i).dot(&d);
-            if p != T::zero() {
-                let s = self.svd.sigma[i];
-                if !(s > T::zero()) {
-                    return Ok(T::zero());
-                }
+            let s = self.svd.sigma[i];
+            if s > T::zero() {
                 sum += (p / s) * (p / s);
+            } else if p.abs() > off_range {
+                return Ok(T::zero());
             }
         }
         Ok(T::one() / sum.sqrt())
