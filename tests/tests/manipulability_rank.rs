@@ -5,6 +5,9 @@
 //! one-sided Jacobi) with numpy's rank tolerance. The arm's Jacobian itself is checked against Pinocchio in
 //! `tests/tests/capacity.rs`.
 
+// The exact zeros and infinities at the singular posture are the point.
+#![allow(clippy::float_cmp)]
+
 use ergo_core::assess::manipulability::Manipulability;
 use ergo_core::body::Side;
 use ergo_core::body::anthropometry::{Anthropometry, Sex};
