@@ -117,6 +117,17 @@ fn loads_name_the_bad_field() {
         Tool::new(3.4, Vector3::new(0.0, f64::NAN, 0.0)).err(),
         Some(Error::NotFinite(Input::ToolCom))
     );
+    // Finite but absurd (issue 18, 2): a 1e308 kg tool gave Ok with NaN
+    // overloading torques; a tool CoM 1e3 m from the grip is no tool.
+    assert_eq!(
+        Tool::new(1e308, Vector3::zeros()).err(),
+        Some(Error::OutOfRange(Input::ToolMass))
+    );
+    assert_eq!(
+        Tool::new(3.4, Vector3::new(0.0, 1e3, 0.0)).err(),
+        Some(Error::OutOfRange(Input::ToolCom))
+    );
+    assert!(Tool::new(ergo_core::observe::load::MAX_TOOL_MASS, Vector3::zeros()).is_ok());
     let tool = Tool::new(3.4, Vector3::zeros()).expect("tool");
     // The sagittal model has only the right hand and the right foot.
     assert_eq!(
@@ -551,4 +562,17 @@ proptest! {
             prop_assert!(inside.into_iter().all(|(q, (l, u))| *q >= *l - 1e-12 && *q <= *u + 1e-12));
         }
     }
+}
+
+#[test]
+fn a_jacobian_whose_decomposition_overflows_is_refused() {
+    // Issue 18, 2: entries near 1e160 gave infinite singular values.
+    let j = nalgebra::SMatrix::<f64, 3, 4>::from_fn(|i, k| 1e160 * (1.0 + (i + 2 * k) as f64));
+    assert_eq!(
+        ergo_core::assess::manipulability::Manipulability::of(&j).err(),
+        Some(Error::OutOfRange(Input::Jacobian))
+    );
+    // Large but representable: decomposed, finite.
+    let m = ergo_core::assess::manipulability::Manipulability::of(&(j * 1e-100)).expect("svd");
+    assert!(m.singular_values().iter().all(|s| s.is_finite()));
 }

@@ -45,7 +45,8 @@ pub struct Manipulability<T, const R: usize> {
 }
 
 impl<T: Real, const R: usize> Manipulability<T, R> {
-    /// The SVD of `j` (any R×N Jacobian), its rank decided: singular values
+    /// The SVD of `j` (any R×N Jacobian; entries so large that the
+    /// decomposition overflows are [`Error::OutOfRange`]), its rank decided: singular values
     /// at or below `max(R, N) ε σ_max` (numpy's `matrix_rank` tolerance: the
     /// rounding of the decomposition) are set to zero, so that a singular
     /// posture's lost direction is exactly lost rather than carried by a
@@ -53,6 +54,11 @@ impl<T: Real, const R: usize> Manipulability<T, R> {
     pub fn of<const N: usize>(j: &SMatrix<T, R, N>) -> Result<Self, Error> {
         finite_all(j, Input::Jacobian)?;
         let mut svd = left_svd(j, MAX_SWEEPS)?;
+        // Finite entries whose squares overflow (1e160 in f64) give infinite
+        // singular values: refused rather than returned.
+        if !svd.sigma.iter().chain(svd.u.iter()).all(|v| v.is_finite()) {
+            return Err(Error::OutOfRange(Input::Jacobian));
+        }
         let largest = svd.sigma.iter().fold(T::zero(), |m, s| m.max(*s));
         let tolerance = T::default_epsilon() * real(R.max(N) as f64) * largest;
         for s in svd.sigma.iter_mut() {

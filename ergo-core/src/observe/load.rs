@@ -2,11 +2,11 @@
 
 use nalgebra::Vector3;
 
-use crate::Real;
 use crate::body::Side;
 use crate::body::environment::Environment;
 use crate::body::kinematics::{Kinematics, Wrench};
 use crate::error::{Error, Input, finite_all, non_negative};
+use crate::{Real, real};
 
 /// A hand-held tool (or object): its mass and its centre of mass in the
 /// frame of the hand that holds it (origin at the grip point).
@@ -16,11 +16,28 @@ pub struct Tool<T> {
     com: Vector3<T>,
 }
 
+/// The heaviest object a tool may be (kg): far beyond what hands can hold
+/// (the NIOSH lifting equation's load constant is 23 kg), so that no
+/// plausible tool is refused while a mass whose weight and moments would
+/// overflow (1e308 kg gave NaN torques) is.
+pub const MAX_TOOL_MASS: f64 = 1000.0;
+
+/// The farthest a tool's CoM may be from the grip (m).
+pub const MAX_TOOL_REACH: f64 = 10.0;
+
 impl<T: Real> Tool<T> {
-    /// A tool of `mass` (kg, ≥ 0) with its CoM at `com` in the hand frame (m).
+    /// A tool of `mass` (kg, in `[0, MAX_TOOL_MASS]`) with its CoM at `com`
+    /// in the hand frame (m, each coordinate within `±MAX_TOOL_REACH`).
+    /// Outside those ranges: [`Error::OutOfRange`] naming the input.
     pub fn new(mass: T, com: Vector3<T>) -> Result<Self, Error> {
         non_negative(mass, Input::ToolMass)?;
+        if mass > real(MAX_TOOL_MASS) {
+            return Err(Error::OutOfRange(Input::ToolMass));
+        }
         finite_all(&com, Input::ToolCom)?;
+        if com.amax() > real(MAX_TOOL_REACH) {
+            return Err(Error::OutOfRange(Input::ToolCom));
+        }
         Ok(Self { mass, com })
     }
 
