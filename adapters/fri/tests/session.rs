@@ -255,7 +255,9 @@ fn replies_to_every_receive_multiplier_th_message() {
                 .is_some()
         })
         .collect();
-    assert_eq!(replied, [true, false, false, true, false, false, true]);
+    // The receiveMultiplier-th message and every one after it, as KUKA's
+    // client counts (issue 18, 6: ergo answered the 1st, 4th, 7th).
+    assert_eq!(replied, [false, false, true, false, false, true, false]);
 }
 
 #[test]

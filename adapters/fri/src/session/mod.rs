@@ -89,6 +89,8 @@ pub struct Session {
     rx_valid: bool,
     last_rx_seq: Option<u32>,
     tx_seq: u32,
+    /// Messages counted towards the next reply (one is due at the
+    /// receiveMultiplier-th); zero after a reply and in IDLE.
     since_reply: u32,
     last_sent: Option<Joints>,
     pending: Option<Pending>,
@@ -306,12 +308,14 @@ impl Session {
             self.since_reply = 0;
             return Err(SilentReason::Idle);
         }
+        // KUKA's client counts the messages and answers the
+        // receiveMultiplier-th: with 2, the 2nd, 4th, … after IDLE.
         let every = self.rx.receive_multiplier().max(1);
-        if self.since_reply > 0 && self.since_reply < every {
-            self.since_reply += 1;
+        self.since_reply += 1;
+        if self.since_reply < every {
             return Err(SilentReason::NotMyTurn);
         }
-        self.since_reply = 1;
+        self.since_reply = 0;
         let plan = match state {
             SessionState::CommandingWait => self.ipo().or(self.last_sent).map(Plan::Mirror),
             SessionState::CommandingActive => self.active(gap > 1),
