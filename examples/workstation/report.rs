@@ -139,8 +139,13 @@ pub fn print(o: &Outcome, virtual_time: bool) {
         l.fri_aborted
     );
     println!(
-        "  MVN: {} datagrams, {} body states, {} malformed, {} late or duplicate, {} unmappable",
-        l.mvn.datagrams, l.mvn.updates, l.mvn.malformed, l.mvn.late_or_duplicate, l.mvn.unmappable
+        "  MVN: {} datagrams, {} body states, {} malformed, {} late or duplicate, {} unmappable, {} contradicting their header",
+        l.mvn.datagrams,
+        l.mvn.updates,
+        l.mvn.malformed,
+        l.mvn.late_or_duplicate,
+        l.mvn.unmappable,
+        l.mvn.inconsistent
     );
     println!(
         "  CAN: {} frames received, {} unexpected, {} malformed, {} cycles without feedback, {} EMCY, {} hand re-initialisations",

@@ -62,7 +62,8 @@ use ergo_core::{Real, real};
 use nalgebra::{Matrix3, Quaternion, SVector, UnitQuaternion, Vector2, Vector3};
 
 use crate::com::CenterOfMass;
-use crate::items::{JointAngle, QuatPose};
+use crate::header::Header;
+use crate::items::{Items, JointAngle, QuatPose};
 use crate::segments::{BODY_SEGMENTS, JOINT_TABLE, Segment, joint};
 
 /// Why a sample could not be mapped.
@@ -83,6 +84,26 @@ pub enum MapError {
     BadGroups,
     /// ergo-core refused the result.
     Core(ergo_core::Error),
+    /// A whole pose sample's item count is not the header's body + props +
+    /// fingers (e.g. 65 items with no props and no fingers).
+    SegmentCounts {
+        /// Items in the sample.
+        items: u8,
+        /// Body segments in the header.
+        body: u8,
+        /// Props in the header.
+        props: u8,
+        /// Finger segments in the header.
+        fingers: u8,
+    },
+    /// A pose item's segment ID is out of order: the body segments must be
+    /// 1, 2, … and every later ID above the one before.
+    SegmentId {
+        /// Item index in the sample.
+        index: usize,
+        /// Its segment ID.
+        id: i32,
+    },
 }
 
 impl fmt::Display for MapError {
@@ -98,6 +119,18 @@ impl fmt::Display for MapError {
                 write!(f, "axis of joint {i} is not a coordinate axis")
             }
             MapError::BadGroups => f.write_str("joint groups do not cover the model"),
+            MapError::SegmentCounts {
+                items,
+                body,
+                props,
+                fingers,
+            } => write!(
+                f,
+                "{items} pose items, but the header counts {body} body segments, {props} props and {fingers} finger segments"
+            ),
+            MapError::SegmentId { index, id } => {
+                write!(f, "pose item {index} has segment ID {id}, out of order")
+            }
             MapError::Core(e) => write!(f, "ergo-core: {e}"),
         }
     }
@@ -147,6 +180,39 @@ fn vec3<T: Real>(v: &[f32; 3]) -> Vector3<T> {
         real(f64::from(v[1])),
         real(f64::from(v[2])),
     )
+}
+
+/// Checks the segment IDs of a whole type-02 sample against its header
+/// (§2.5.1, §5): when the header gives its counts (MVN 2019 on), body +
+/// props + fingers must be the item count ([`MapError::SegmentCounts`]); the
+/// first `body` items must be segments 1, 2, … in order and every later ID
+/// above the one before ([`MapError::SegmentId`]). IDs from 0 would map
+/// every segment onto its neighbour, a repeated ID would overwrite one.
+pub fn check_segments(header: &Header, items: Items<'_, QuatPose>) -> Result<(), MapError> {
+    let (body, props, fingers) = (header.body_segments, header.props, header.fingers);
+    let declared = u16::from(body) + u16::from(props) + u16::from(fingers);
+    if declared != 0 && declared != u16::from(header.item_count) {
+        return Err(MapError::SegmentCounts {
+            items: header.item_count,
+            body,
+            props,
+            fingers,
+        });
+    }
+    let mut last = 0;
+    for (index, item) in items.enumerate() {
+        let id = item.segment;
+        let in_order = if index < usize::from(body) {
+            usize::try_from(id).is_ok_and(|id| id == index + 1)
+        } else {
+            id > last
+        };
+        if !in_order {
+            return Err(MapError::SegmentId { index, id });
+        }
+        last = id;
+    }
+    Ok(())
 }
 
 /// The body-segment poses of one type-02 sample, in MVN's frame.

@@ -38,7 +38,7 @@ use nalgebra::SVector;
 
 use crate::body_mapping::BodyMapping;
 use crate::header::{Datagram, Header};
-use crate::mapping::{ComState, SegmentPoses};
+use crate::mapping::{ComState, SegmentPoses, check_segments};
 use crate::message::{Body, Message};
 use crate::reassembly::{Outcome, Reassembler};
 
@@ -147,6 +147,10 @@ pub struct SessionStats {
     pub late_or_duplicate: u64,
     /// Samples the mapping refused (missing segment, non-unit quaternion…).
     pub unmappable: u64,
+    /// Pose samples whose segment IDs or counts contradict their header
+    /// (IDs from 0, a repeated ID, more items than the header's counts):
+    /// [`check_segments`](crate::mapping::check_segments).
+    pub inconsistent: u64,
     /// Body states published.
     pub updates: u64,
 }
@@ -264,6 +268,10 @@ impl<T: Real, M: BodyMapping<T>, B: AsRef<[u8]> + AsMut<[u8]>> Session<T, M, B> 
             Body::PoseQuaternion(items) => {
                 if late(self.latest.as_ref(), &self.config, h.sample_counter, now) {
                     self.stats.late_or_duplicate += 1;
+                    return Disposition::Dropped;
+                }
+                if check_segments(&h, items.clone()).is_err() {
+                    self.stats.inconsistent += 1;
                     return Disposition::Dropped;
                 }
                 SegmentPoses::from_items(items)

@@ -11,6 +11,7 @@ use ergo_core::body::presets::sagittal;
 use ergo_core::time::{Duration, Instant};
 use ergo_hal_sim::suit::{Character, Suit, SuitConfig, scripts};
 use ergo_mvn::body_mapping::SagittalPair;
+use ergo_mvn::items::QuatPose;
 use ergo_mvn::mapping::{Alignment, Mapping, SegmentPoses};
 use ergo_mvn::session::{Disposition, Session, SessionConfig};
 use ergo_mvn::{Body, Message};
@@ -107,4 +108,70 @@ fn com_mvn(sample: &[Vec<u8>]) -> Vector3<f64> {
             _ => None,
         })
         .expect("a type-24 datagram")
+}
+
+/// An edit of a sample's pose items.
+type Edit = dyn Fn(&mut Vec<QuatPose>);
+
+/// A type-02 datagram of the suit, its items edited by `edit` and its header
+/// counts set to 23 body segments, no props and no fingers, re-emitted.
+fn edited_pose(suit: &mut Suit, t: f64, edit: &Edit) -> Vec<u8> {
+    let sample = suit.sample(t).expect("sample");
+    for d in &sample {
+        let m = Message::parse(d).expect("parse");
+        if let Body::PoseQuaternion(items) = m.body {
+            let mut items: Vec<_> = items.collect();
+            edit(&mut items);
+            let mut header = m.header;
+            (header.body_segments, header.props, header.fingers) = (23, 0, 0);
+            let mut buf = vec![0u8; 24 + items.len() * 32];
+            let n = Message::emit_items(&header, &items, &mut buf).expect("emit");
+            buf.truncate(n);
+            return buf;
+        }
+    }
+    panic!("no type-02 datagram");
+}
+
+#[test]
+fn pose_samples_that_contradict_their_header_are_refused_and_counted() {
+    // Issue 18, 10: IDs from 0 (every segment shifted by one), a repeated
+    // ID, and 65 items with no props and no fingers were all mapped.
+    let (mut suit, a) = suit();
+    let models = Side::BOTH.map(|s| sagittal::model(&a, s).expect("model"));
+    let [left, right] = &models;
+    let pair = SagittalPair::new(left, right).expect("mapping");
+    let config = SessionConfig {
+        character: 3,
+        ..SessionConfig::default()
+    };
+    let mut session = Session::new(config, pair, [0u8; 4096]);
+    let from = Some(IpAddr::from([127, 0, 0, 1]));
+    let shifted = |items: &mut Vec<QuatPose>| items.iter_mut().for_each(|i| i.segment -= 1);
+    let repeated = |items: &mut Vec<QuatPose>| items[5].segment = 5;
+    let too_many = |items: &mut Vec<QuatPose>| {
+        let first = items[0];
+        items.extend((0..42).map(|k| QuatPose {
+            segment: 24 + k,
+            ..first
+        }));
+    };
+    let cases: [&Edit; 3] = [&shifted, &repeated, &too_many];
+    for (k, edit) in cases.into_iter().enumerate() {
+        let t = f64::from(k as u32) * suit.period();
+        let d = edited_pose(&mut suit, t, edit);
+        let now = Instant::from_micros((t * 1e6) as u64);
+        assert_eq!(
+            session.handle(&d, from, now),
+            Disposition::Dropped,
+            "case {k}"
+        );
+        assert_eq!(session.stats().inconsistent, k as u64 + 1, "case {k}");
+    }
+    assert!(session.latest().is_none());
+    // The same sample unedited, with its header's counts, is mapped.
+    let t = 3.0 * suit.period();
+    let d = edited_pose(&mut suit, t, &|_| {});
+    let now = Instant::from_micros((t * 1e6) as u64);
+    assert_eq!(session.handle(&d, from, now), Disposition::Updated);
 }
