@@ -3,9 +3,12 @@
 //! Both presets place Σ0 at the mid-point between the hip joint centres (de
 //! Leva's MIDH) with x forward, y left, z up, and use the zero posture for
 //! the neutral standing pose: legs straight, feet flat, arms hanging.
-//! Joint angles follow the anatomical signs: flexion, dorsiflexion,
-//! adduction, inversion and internal rotation positive; knee flexion positive;
-//! lumbar lateral bending and axial rotation positive to the left.
+//! Joint angles follow the anatomical signs: flexion (shoulder, elbow, hip,
+//! knee, lumbar), ankle dorsiflexion and inversion, hip adduction, shoulder
+//! **abduction** (the arm raised sideways) and internal rotation (hip and
+//! shoulder) positive; lumbar lateral bending and axial rotation positive to
+//! the left. `tests/tests/preset_signs.rs` checks each by where it moves a
+//! hand or a foot (all but inversion, which moves neither heel nor toe).
 //!
 //! - [`sagittal`]: the five-joint model of kim2021 §4 (ankle, knee, hip,
 //!   shoulder, elbow), planar in the x–z plane, one hand and one foot.
