@@ -39,7 +39,7 @@ use crate::wire::cob;
 use crate::wire::emcy::Code;
 use crate::wire::heartbeat::{self, State as NmtState};
 use crate::wire::pdo::Feedback;
-use crate::wire::sdo::{AbortCode, Object};
+use crate::wire::sdo::{AbortCode, Object, Request};
 use crate::wire::sync;
 use grasp::{Command, Grasp, GraspState};
 use setup::Step;
@@ -95,6 +95,11 @@ pub enum Fault {
     },
     /// An SDO transfer got no response, even after a retry.
     SdoTimeout(Object),
+    /// The hand answered an SDO transfer with something the transfer does
+    /// not expect (a segmented upload, an acknowledgement of the other
+    /// direction); the master aborted it with 0x05040001 (command specifier
+    /// not valid), as CiA 301 asks.
+    SdoUnexpected(Object),
     /// The hand is not what the master drives (device type or modes).
     WrongDevice(Object),
 }
@@ -125,6 +130,11 @@ impl core::fmt::Display for Fault {
             Self::SdoTimeout(o) => {
                 write!(f, "no SDO response for {:#06x}:{}", o.index, o.subindex)
             }
+            Self::SdoUnexpected(o) => write!(
+                f,
+                "unexpected SDO response for {:#06x}:{} (aborted with 0x05040001)",
+                o.index, o.subindex
+            ),
             Self::WrongDevice(o) => {
                 write!(
                     f,
@@ -194,6 +204,9 @@ pub struct Master {
     attempts: u8,
     step: usize,
     pending: Option<Pending>,
+    /// The SDO abort to send at the next cycle (an answer the transfer did
+    /// not expect).
+    abort: Option<Request>,
     rated_ma: u32,
     last_heartbeat_us: u64,
     next_master_heartbeat_us: u64,
@@ -234,6 +247,7 @@ impl Master {
             attempts: 0,
             step: 0,
             pending: None,
+            abort: None,
             rated_ma: 0,
             last_heartbeat_us: 0,
             next_master_heartbeat_us: 0,
@@ -336,6 +350,13 @@ impl Master {
     /// order.
     pub fn cycle(&mut self, now_us: u64, command: Command) -> &[CanFrame] {
         self.tx.clear();
+        if let Some(abort) = self.abort.take() {
+            self.push(
+                cob::SDO_RX + u16::from(self.cfg.node),
+                &abort,
+                Request::emit,
+            );
+        }
         match self.phase {
             Phase::Booting => self.boot(now_us),
             Phase::Configuring => self.configure(now_us),

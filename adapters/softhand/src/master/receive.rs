@@ -12,7 +12,7 @@ use crate::wire::cob::Cob;
 use crate::wire::emcy;
 use crate::wire::heartbeat::{self, State as NmtState};
 use crate::wire::pdo::Feedback;
-use crate::wire::sdo::Response;
+use crate::wire::sdo::{AbortCode, Request, Response};
 
 impl Master {
     /// Takes one received frame. Frames that do not belong to this hand, or
@@ -112,7 +112,14 @@ impl Master {
                     self.stop(Fault::WrongDevice(object));
                 }
             }
-            _ => bump(&mut self.counters.unexpected),
+            _ => {
+                let object = p.step.object();
+                self.abort = Some(Request::Abort {
+                    object,
+                    code: AbortCode::BadCommand,
+                });
+                self.stop(Fault::SdoUnexpected(object));
+            }
         }
     }
 
