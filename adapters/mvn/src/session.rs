@@ -149,7 +149,7 @@ pub struct SessionStats {
     pub unmappable: u64,
     /// Pose samples whose segment IDs or counts contradict their header
     /// (IDs from 0, a repeated ID, more items than the header's counts):
-    /// [`check_segments`](crate::mapping::check_segments).
+    /// [`check_segments`].
     pub inconsistent: u64,
     /// Body states published.
     pub updates: u64,
