@@ -141,6 +141,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// `v = −Σ λ_i s_i m_i`. A non-finite correction is not applied.
     fn refined(&mut self, u: SVector<T, N>) -> SVector<T, N> {
         let n = self.len;
+        if n == 0 {
+            return u;
+        }
         let mut r = SVector::<T, N>::zeros();
         for i in 0..n {
             let (c, s, _) = self.ws[i];

@@ -78,6 +78,10 @@ impl<T: Real, const N: usize, const M: usize> Scaling<T, N, M> {
                 delta[j] = inverse_sqrt(norm);
             }
             let epsilon = row_norms.map(inverse_sqrt);
+            let one = |k: &T| *k == T::one();
+            if delta.iter().all(one) && epsilon.iter().all(one) {
+                break;
+            }
             for j in 0..N {
                 for (i, v) in hs.data.0[j].iter_mut().enumerate() {
                     *v *= delta[i] * delta[j];
@@ -88,10 +92,6 @@ impl<T: Real, const N: usize, const M: usize> Scaling<T, N, M> {
             }
             s.d.component_mul_assign(&delta);
             s.e.component_mul_assign(&epsilon);
-            let one = |k: &T| *k == T::one();
-            if delta.iter().all(one) && epsilon.iter().all(one) {
-                break;
-            }
         }
         if passes > 0 {
             let mut mean = T::zero();
