@@ -232,11 +232,63 @@ pub mod oracle {
 }
 
 pub mod qp {
-    //! KKT checks of QP solutions.
+    //! QP problems by value and KKT checks of their solutions.
 
     use ergo_core::Real;
-    use ergo_core::decide::qp::{Constraint, QpSolver};
+    use ergo_core::decide::qp::{Constraint, QpSolver, Settings};
     use nalgebra::{SMatrix, SVector};
+
+    /// `min ½ xᵀ H x + fᵀ x` s.t. `lower ≤ x ≤ upper`, `row_lower ≤ A x ≤
+    /// row_upper`, by value, so that tests can build, edit and rescale it.
+    #[derive(Clone, Copy, Debug)]
+    pub struct Problem<const N: usize, const M: usize> {
+        /// Hessian.
+        pub h: SMatrix<f64, N, N>,
+        /// Linear term.
+        pub f: SVector<f64, N>,
+        /// Lower bounds of `x`.
+        pub lower: SVector<f64, N>,
+        /// Upper bounds of `x`.
+        pub upper: SVector<f64, N>,
+        /// Rows.
+        pub a: SMatrix<f64, M, N>,
+        /// Lower bounds of `A x`.
+        pub row_lower: SVector<f64, M>,
+        /// Upper bounds of `A x`.
+        pub row_upper: SVector<f64, M>,
+    }
+
+    impl<const N: usize, const M: usize> Problem<N, M> {
+        /// The solver of this problem with `settings`.
+        pub fn solver(&self, settings: Settings<f64>) -> QpSolver<f64, N, M> {
+            QpSolver::new(
+                &self.h,
+                &self.f,
+                &self.lower,
+                &self.upper,
+                &self.a,
+                &self.row_lower,
+                &self.row_upper,
+                settings,
+            )
+            .expect("valid problem")
+        }
+
+        /// [`assert_kkt`] of `qp`'s solution on this problem.
+        pub fn assert_kkt(&self, qp: &QpSolver<f64, N, M>, tol: f64) {
+            assert_kkt(
+                qp,
+                &self.h,
+                &self.f,
+                &self.lower,
+                &self.upper,
+                &self.a,
+                &self.row_lower,
+                &self.row_upper,
+                tol,
+            );
+        }
+    }
 
     /// Asserts the KKT conditions of the solver's solution to `tol` (scaled
     /// by the data): stationarity `H x + f + Σ λ a = 0`, primal feasibility,

@@ -4,6 +4,7 @@
 //! it, or fill it.
 
 use ergo_core::decide::qp::{QpSolver, Settings, Status};
+use ergo_tests::qp::Problem;
 use ergo_tests::random_qp::Rng;
 use nalgebra::{SMatrix, SVector};
 
@@ -12,21 +13,11 @@ const M: usize = 30;
 
 type Rows = SMatrix<f64, M, N>;
 type Edit = Box<dyn Fn(&mut Rows)>;
+type Sparse = Problem<N, M>;
 
 /// A random problem with a diagonal `H`, about `density` of `A` non-zero
 /// (every row at least one entry), box bounds on `x`, two-sided rows and
 /// two equalities, feasible at a random interior point `x0`.
-#[derive(Clone, Copy)]
-struct Sparse {
-    h: SMatrix<f64, N, N>,
-    f: SVector<f64, N>,
-    lower: SVector<f64, N>,
-    upper: SVector<f64, N>,
-    a: SMatrix<f64, M, N>,
-    row_lower: SVector<f64, M>,
-    row_upper: SVector<f64, M>,
-}
-
 fn sparse_problem(rng: &mut Rng, density: f64) -> Sparse {
     let h = SMatrix::from_diagonal(&SVector::from_fn(|_, _| 0.5 + 4.0 * rng.uniform()));
     let mut a = SMatrix::<f64, M, N>::zeros();
@@ -55,21 +46,10 @@ fn sparse_problem(rng: &mut Rng, density: f64) -> Sparse {
 }
 
 fn solver(p: &Sparse, sparse_rows: bool) -> QpSolver<f64, N, M> {
-    let settings = Settings {
+    p.solver(Settings {
         sparse_rows,
         ..Settings::default()
-    };
-    QpSolver::new(
-        &p.h,
-        &p.f,
-        &p.lower,
-        &p.upper,
-        &p.a,
-        &p.row_lower,
-        &p.row_upper,
-        settings,
-    )
-    .expect("valid problem")
+    })
 }
 
 /// Solves both and checks that they agree (status; if solved, the KKT

@@ -61,10 +61,9 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
     /// walk one line, the slowest mode of the proximal map on the current
     /// face): shrinking by `r < 1`, their limit is `r / (1 − r)` steps on
     /// (Aitken's extrapolation of a geometric sequence); not shrinking (an
-    /// LP's constant steps of `f/ε`), the line is walked to its end. Either
-    /// way no further than the first constraint outside the working set
-    /// ([`QpSolver::run_to_constraint`]); zero when the steps are not
-    /// parallel. The proximal map converges from any starting point, so
+    /// LP's constant steps of `f/ε`), the line is walked to the first
+    /// constraint outside the working set ([`QpSolver::run_to_constraint`]);
+    /// zero when the steps are not parallel. The proximal map converges from any starting point, so
     /// the jump changes how many steps are taken, not where they end.
     fn extrapolation(&self, last: &SVector<T, N>, step: &SVector<T, N>) -> T {
         let (a, b) = (last.norm(), step.norm());
@@ -73,11 +72,10 @@ impl<T: Real, const N: usize, const M: usize> QpSolver<T, N, M> {
             return T::zero();
         }
         let r = b / a;
-        let room = self.run_to_constraint(step);
         if r < T::one() {
             r / (T::one() - r)
         } else {
-            room
+            self.run_to_constraint(step)
         }
     }
 
